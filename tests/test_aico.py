@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from electrograsp.errors import InvalidInputError
 from electrograsp.planning import Aico, AicoParams, LinearMap, Task, TaskMap
@@ -171,3 +173,47 @@ def test_bad_input_is_refused():
                                                                       target=np.zeros(2))])
     with pytest.raises(InvalidInputError, match="init"):
         Aico(AicoParams(T=5), np.zeros(2), W=np.eye(2), init=np.zeros((3, 2)))
+
+
+class _DuckArm:
+    """The contract's minimal task map: only ``evaluate`` (no TaskMap base, no dim, no residual)."""
+
+    def __init__(self) -> None:
+        self.calls: list[int] = []
+
+    def evaluate(self, q):
+        self.calls.append(len(np.atleast_2d(q)))
+        return _Arm2().evaluate(q)
+
+
+def test_a_duck_typed_map_plans_like_a_task_map_and_final_tasks_are_evaluated_once_per_call():
+    duck, arm = _DuckArm(), _Arm2()
+    target = np.array([0.5, 1.5])
+    kw = {"W": np.eye(2)}
+    a = Aico(AicoParams(T=30), np.array([0.1, 0.2]), tasks=[Task(duck, 1e4, target, final_only=True)], **kw).solve()
+    b = Aico(AicoParams(T=30), np.array([0.1, 0.2]), tasks=[Task(arm, 1e4, target, final_only=True)], **kw).solve()
+    assert np.array_equal(a.q, b.q)
+    # Only the last time step has weight: every evaluation is of one configuration, not T + 1.
+    assert set(duck.calls) == {1}
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 30), st.integers(1, 5), st.integers(0, 2**32 - 1))
+def test_compiled_lu_solve_matches_numpy(d, c, seed):
+    from electrograsp.planning import _sweep_kernel as sk
+
+    rng = np.random.default_rng(seed)
+    k = rng.standard_normal((d, d)) + d * np.eye(d) * rng.choice([0.5, 1.0])
+    b = rng.standard_normal((d, c))
+    x, status = sk._lu_solve(k, b, 1e-14)
+    assert status == sk.OK
+    assert np.allclose(x, np.linalg.solve(k, b), rtol=1e-10, atol=1e-10)
+
+
+def test_compiled_lu_solve_refuses_singular_and_nonfinite_systems():
+    from electrograsp.planning import _sweep_kernel as sk
+
+    k = np.array([[1.0, 2.0], [2.0, 4.0]])
+    assert sk._lu_solve(k, np.ones((2, 1)), 1e-14)[1] == sk.SINGULAR
+    k[0, 0] = np.nan
+    assert sk._lu_solve(k, np.ones((2, 1)), 1e-14)[1] == sk.NONFINITE

@@ -32,9 +32,9 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-import scipy.linalg
 
 from ..errors import InvalidInputError, SolverError
+from . import _sweep_kernel
 from .task import Task
 
 __all__ = ["Aico", "AicoParams", "AicoResult", "StopReason"]
@@ -96,24 +96,8 @@ class AicoResult:
     damping: float = field(default=0.0)
 
 
-#: A factorisation whose reciprocal condition number falls below this is refused (SolverError).
+#: A system whose pivot ratio (smallest over largest |pivot|) falls below this is refused (SolverError).
 RCOND_MIN = 1e-14
-
-
-def _solve(k: np.ndarray, b: np.ndarray, what: str) -> np.ndarray:
-    """Solve K x = b by LU, refusing a singular or non-finite system with a SolverError."""
-    try:
-        lu, piv = scipy.linalg.lu_factor(k, check_finite=True)
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        raise SolverError(f"AICO: {what} is not finite or singular: {exc}") from exc
-    diag = np.abs(np.diag(lu))
-    if diag.min() <= RCOND_MIN * diag.max():
-        raise SolverError(f"AICO: {what} is singular to working precision (pivot ratio "
-                          f"{diag.min() / diag.max():.1e}); raise the damping or the precision floor")
-    x = scipy.linalg.lu_solve((lu, piv), b, check_finite=False)
-    if not np.isfinite(x).all():
-        raise SolverError(f"AICO: {what} produced NaN or inf")
-    return x
 
 
 class Aico:
@@ -178,11 +162,19 @@ class Aico:
     def _task_terms(self, q: np.ndarray):
         """Per task: rho (T+1,), residual (T+1, m), J (T+1, m, n) at trajectory ``q``."""
         out = []
+        steps, n = q.shape
         for task, (rho, y) in zip(self.tasks, self._sched, strict=True):
-            phi, jac = task.map.evaluate(q)
-            phi = np.asarray(phi, dtype=float).reshape(len(q), -1)
-            jac = np.asarray(jac, dtype=float).reshape(len(q), phi.shape[1], -1)
-            res = task.map.residual(phi, y)
+            # Maps are evaluated only where the task has weight: a final-step task costs one evaluation.
+            active = np.flatnonzero(rho > 0)
+            m = y.shape[1]
+            res = np.zeros((steps, m))
+            jac = np.zeros((steps, m, n))
+            if len(active):
+                phi, jj = task.map.evaluate(q[active])
+                phi = np.asarray(phi, dtype=float).reshape(len(active), m)
+                jj = np.asarray(jj, dtype=float).reshape(len(active), m, n)
+                res[active] = task.residual(phi, y[active])
+                jac[active] = jj
             if not (np.isfinite(res).all() and np.isfinite(jac).all()):
                 raise SolverError(f"AICO: task {task.label} returned NaN or inf")
             out.append((rho, res, jac))
@@ -234,36 +226,15 @@ class Aico:
         Every matrix inverted has the form I + (PSD)(PSD): invertible, whatever the ranks of the
         tasks (a rank-deficient final-step task) or of Sigma (the dynamic prior).
         """
-        steps, d = len(x), self.dim
-        a, cov = self.a, self.cov
-        eye = np.eye(d)
-        m = np.zeros((steps, d))
-        pm = np.zeros((steps, d, d))
-        m[1] = a @ x[0]
-        pm[1] = cov
-        for t in range(1, steps - 1):
-            gain = _solve(eye + pm[t] @ r_mat[t], np.column_stack([m[t] + pm[t] @ r_vec[t], pm[t]]),
-                          f"forward message at t={t}")
-            mu, pp = gain[:, 0], gain[:, 1:]
-            m[t + 1] = a @ mu
-            nxt = a @ pp @ a.T + cov
-            pm[t + 1] = 0.5 * (nxt + nxt.T)
-        v = np.zeros((steps, d))
-        vm = np.zeros((steps, d, d))
-        for t in range(steps - 1, 1, -1):
-            lm = vm[t] + r_mat[t]
-            h = v[t] + r_vec[t]
-            # (I + L Sigma)^-1 [L, h]: V = A^T (I + L Sigma)^-1 L A, v = A^T (I + L Sigma)^-1 h.
-            sol = _solve(eye + lm @ cov, np.column_stack([lm, h]), f"backward message at t={t}")
-            nxt = a.T @ sol[:, :d] @ a
-            vm[t - 1] = 0.5 * (nxt + nxt.T)
-            v[t - 1] = a.T @ sol[:, d]
-        out = x.copy()
         damp = lam * self.scale + self.params.precision_floor * self.scale
-        for t in range(1, steps):
-            mm = vm[t] + r_mat[t] + damp * eye
-            h = v[t] + r_vec[t] + lam * self.scale * x[t]
-            out[t] = _solve(eye + pm[t] @ mm, m[t] + pm[t] @ h, f"belief at t={t}")
+        out, status, stage, t = _sweep_kernel.sweep(np.ascontiguousarray(x), np.ascontiguousarray(r_mat),
+                                                    np.ascontiguousarray(r_vec), np.ascontiguousarray(self.a),
+                                                    np.ascontiguousarray(self.cov), lam * self.scale, damp,
+                                                    RCOND_MIN)
+        if status != _sweep_kernel.OK:
+            what = "singular to working precision; raise the damping or the precision floor" \
+                if status == _sweep_kernel.SINGULAR else "not finite"
+            raise SolverError(f"AICO: the {_sweep_kernel.STAGES[stage]} at t={t} is {what}")
         return out
 
     # ------------------------------------------------------------------ the loop

@@ -83,13 +83,19 @@ class Task:
         if self.final_only:
             rho[:-1] = 0.0
         y = np.asarray(self.target, dtype=float)
-        m = self.map.dim
+        # A duck-typed map (only ``evaluate``) takes its dimension from the target.
+        m = getattr(self.map, "dim", None) or (y.shape[-1] if y.ndim else 1)
         if y.shape == (m,):
             y = np.broadcast_to(y, (steps, m)).copy()
         if y.shape != (steps, m):
             raise InvalidInputError(f"task {self.label}: target must have shape ({m},) or ({steps}, {m}), "
                                     f"got {np.shape(self.target)}")
         return rho, y
+
+    def residual(self, phi: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """The map's residual hook if it has one, else phi - y."""
+        hook = getattr(self.map, "residual", None)
+        return hook(phi, target) if hook is not None else phi - target
 
     @property
     def label(self) -> str:

@@ -1,0 +1,129 @@
+"""One AICO sweep compiled with numba: forward, backward and belief messages (see ``Aico._sweep``).
+
+The matrices are small (n or 2n, at most ~60) and there are three solves per time step, so the cost is
+call overhead, not flops: through LAPACK each solve costs 20 us unloaded and, on a loaded machine, up
+to milliseconds while OpenBLAS threads wait for a core. A compiled LU with partial pivoting has
+neither problem. Every solve checks its pivots and the finiteness of its result; a failure returns a
+status and the time step instead of raising inside compiled code.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Status codes of :func:`sweep`: no failure, a singular system, a non-finite input or result.
+OK, SINGULAR, NONFINITE = 0, 1, 2
+#: Stages of a failure: forward message, backward message, belief.
+STAGES = ("forward message", "backward message", "belief")
+
+_JIT = {"cache": True, "nogil": True, "fastmath": False}
+
+
+@njit(**_JIT)
+def _lu_solve(k: np.ndarray, b: np.ndarray, rcond_min: float) -> tuple[np.ndarray, int]:
+    """Solve k x = b (b (d, c)) by Gaussian elimination with partial pivoting; (x, status)."""
+    d = k.shape[0]
+    c = b.shape[1]
+    lu = k.copy()
+    x = b.copy()
+    for i in range(d):
+        for j in range(d):
+            if not np.isfinite(lu[i, j]):
+                return x, NONFINITE
+    big = 0.0
+    small = np.inf
+    for col in range(d):
+        piv = col
+        best = abs(lu[col, col])
+        for r in range(col + 1, d):
+            v = abs(lu[r, col])
+            if v > best:
+                best = v
+                piv = r
+        if piv != col:
+            for j in range(d):
+                tmp = lu[col, j]
+                lu[col, j] = lu[piv, j]
+                lu[piv, j] = tmp
+            for j in range(c):
+                tmp = x[col, j]
+                x[col, j] = x[piv, j]
+                x[piv, j] = tmp
+        big = max(big, best)
+        small = min(small, best)
+        if best == 0.0:
+            return x, SINGULAR
+        inv = 1.0 / lu[col, col]
+        for r in range(col + 1, d):
+            f = lu[r, col] * inv
+            if f != 0.0:
+                lu[r, col] = f
+                for j in range(col + 1, d):
+                    lu[r, j] -= f * lu[col, j]
+                for j in range(c):
+                    x[r, j] -= f * x[col, j]
+    if small <= rcond_min * big:
+        return x, SINGULAR
+    for col in range(d - 1, -1, -1):
+        inv = 1.0 / lu[col, col]
+        for j in range(c):
+            s = x[col, j]
+            for r in range(col + 1, d):
+                s -= lu[col, r] * x[r, j]
+            x[col, j] = s * inv
+    for i in range(d):
+        for j in range(c):
+            if not np.isfinite(x[i, j]):
+                return x, NONFINITE
+    return x, OK
+
+
+@njit(**_JIT)
+def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, cov: np.ndarray,
+          lam_scaled: float, damp: float, rcond_min: float) -> tuple[np.ndarray, int, int, int]:
+    """Belief means (T+1, d) of one sweep, and (status, stage, t) of the first failure (status 0: none).
+
+    ``x`` the linearisation trajectory, ``r_mat (T+1, d, d)`` / ``r_vec (T+1, d)`` the task messages,
+    ``a`` the transition, ``cov`` its covariance, ``lam_scaled`` the damping times the prior's scale
+    (pull towards ``x``), ``damp`` the total diagonal added to the beliefs' precision.
+    """
+    steps, d = x.shape
+    eye = np.eye(d)
+    m = np.zeros((steps, d))
+    pm = np.zeros((steps, d, d))
+    m[1] = a @ x[0]
+    pm[1] = cov
+    rhs = np.empty((d, d + 1))
+    for t in range(1, steps - 1):
+        rhs[:, 0] = m[t] + pm[t] @ r_vec[t]
+        rhs[:, 1:] = pm[t]
+        gain, status = _lu_solve(eye + pm[t] @ r_mat[t], rhs, rcond_min)
+        if status != OK:
+            return x, status, 0, t
+        m[t + 1] = a @ gain[:, 0]
+        nxt = a @ gain[:, 1:] @ a.T + cov
+        pm[t + 1] = 0.5 * (nxt + nxt.T)
+    v = np.zeros((steps, d))
+    vm = np.zeros((steps, d, d))
+    rhs2 = np.empty((d, d + 1))
+    for t in range(steps - 1, 1, -1):
+        lm = vm[t] + r_mat[t]
+        rhs2[:, :d] = lm
+        rhs2[:, d] = v[t] + r_vec[t]
+        sol, status = _lu_solve(eye + lm @ cov, rhs2, rcond_min)
+        if status != OK:
+            return x, status, 1, t
+        nxt = a.T @ np.ascontiguousarray(sol[:, :d]) @ a
+        vm[t - 1] = 0.5 * (nxt + nxt.T)
+        v[t - 1] = a.T @ np.ascontiguousarray(sol[:, d])
+    out = x.copy()
+    rhs3 = np.empty((d, 1))
+    for t in range(1, steps):
+        mm = vm[t] + r_mat[t] + damp * eye
+        rhs3[:, 0] = m[t] + pm[t] @ (v[t] + r_vec[t] + lam_scaled * x[t])
+        sol, status = _lu_solve(eye + pm[t] @ mm, rhs3, rcond_min)
+        if status != OK:
+            return x, status, 2, t
+        out[t] = sol[:, 0]
+    return out, OK, 0, 0
