@@ -29,7 +29,7 @@ demo: $(STAMP)  ## run the main job on bundled data, headless; results in out/
 	$(VENV)/bin/electrograsp demo -o out
 
 bench: $(STAMP)  ## run the benchmarks (with bempp-cl and pinocchio as peers); JSON results in out/bench/
-	$(PY) -m pip install --quiet 'bempp-cl==0.4.2' 'pin==4.0.0' || echo "a peer is unavailable: its comparison is skipped"
+	$(PY) -m pip install --quiet 'bempp-cl==0.4.2' 'pin==4.0.0' 'crocoddyl==3.2.1' || echo "a peer is unavailable: its comparison is skipped"
 	$(PY) bench/run.py -o out/bench
 
 benchquick: $(STAMP)  ## benchmark smoke run (about 30 s, no peers); JSON results in out/bench-quick/
