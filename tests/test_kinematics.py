@@ -178,3 +178,51 @@ def test_self_collision_pairs_exclude_touching_neighbours_and_detect_a_fist():
     closed[0] = 0.0  # fingers side by side opposing the thumb
     closed[1:] = 1.2  # every flexion joint well bent
     assert cm.self_distances(closed, gradient=False).min < cm.self_distances(model.home, gradient=False).min
+
+
+def test_batched_distances_equal_one_configuration_at_a_time():
+    """The trajectory-wide query (one kinematics pass, fcl only within the cutoff) changes nothing."""
+    model = robots.load("lwr4_sdh")
+    cm = CollisionModel(model)
+    kin = Kinematics(model)
+    rng = np.random.default_rng(4)
+    qs = model.home + rng.uniform(-0.1, 0.1, (5, model.dof))
+    palm = kin.points(model.home)[0][model.point_index("palm_center")]
+    obs = obstacle_box([0.06, 0.06, 0.06], np.array([[1, 0, 0, palm[0] + 0.08], [0, 1, 0, palm[1]],
+                                                      [0, 0, 1, palm[2]], [0, 0, 0, 1.0]]))
+    batch = cm.obstacle_distances_batch(qs, [obs], cutoff=0.05)
+    selfb = cm.self_distances_batch(qs)
+    for k, q in enumerate(qs):
+        one = cm.obstacle_distances(q, [obs], cutoff=0.05)
+        assert np.allclose(batch.distance[k], one.distance) and np.allclose(batch.gradient[k], one.gradient)
+        ref = cm.self_distances(q)
+        assert np.allclose(selfb.distance[k], ref.distance) and np.allclose(selfb.gradient[k], ref.gradient)
+    # Beyond the cutoff the bounding-sphere gap is a lower bound of the true distance.
+    full = cm.obstacle_distances_batch(qs, [obs])
+    skipped = ~batch.checked
+    assert skipped.any() and (batch.distance[skipped] <= full.distance[skipped] + 1e-9).all()
+    assert (batch.gradient[skipped] == 0).all()
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_mesh_broad_phase_never_overestimates_the_distance_and_never_misses_the_inside(seed):
+    """Box mesh (its signed distance is analytic): the bound is <= the true distance everywhere and
+    -inf (never skip) for points inside."""
+    from electrograsp.kinematics import obstacle_from_mesh as from_mesh
+
+    ext = np.array([0.08, 0.05, 0.12])
+    pose = np.eye(4)
+    pose[:3, 3] = [0.3, -0.1, 0.2]
+    ob = from_mesh(trimesh.creation.box(ext), pose)
+    rng = np.random.default_rng(seed)
+    local = rng.uniform(-0.12, 0.12, (200, 3))
+    q = np.abs(local) - ext / 2
+    outside = np.linalg.norm(np.maximum(q, 0), axis=1)
+    true = np.where(outside > 0, outside, q.max(axis=1))
+    bound = ob.broad.lower_bound(local)
+    assert (bound <= true + 1e-12).all()
+    assert np.isneginf(bound[true < 0]).all()
+    # and it is useful: far points get a bound within a cell diagonal and the cover of the true distance
+    far = true > 0.02
+    assert (true[far] - bound[far] < 0.01).all()

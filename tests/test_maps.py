@@ -17,6 +17,7 @@ from electrograsp.planning.maps import (
     DirectionMap,
     JointLimitMap,
     PotentialMap,
+    SelfCollisionMap,
 )
 
 
@@ -180,3 +181,21 @@ def test_outside_box_field_jacobian_is_the_point_charge_one(scene):
     h = 1e-5
     fd = np.stack([(f.field(pts + h * u) - f.field(pts - h * u)) / (2 * h) for u in np.eye(3)], axis=-1)
     assert np.abs(de - fd).max() < 1e-3 * np.abs(fd).max()
+
+
+def test_self_collision_map_jacobian_and_activation():
+    """SDH fingers flexed towards each other: the near pairs activate and the Jacobian is the FD one."""
+    model = robots.load("schunk_sdh")
+    tm = SelfCollisionMap(model, safe_distance=0.03)
+    q = model.home.copy()
+    q[0] = 0.0
+    q[1:] = 0.7
+    q = q[None, :]
+    phi, jac = tm.evaluate(q)
+    assert phi.shape == (1, tm.dim) and (phi >= 0).all()
+    active = phi[0] > 1.0
+    assert active.any()
+    fd = _fd(lambda qq: tm.evaluate(qq)[0], q, h=1e-3)  # fcl noise: see the obstacle map's test
+    assert np.abs(fd[0, active] - jac[0, active]).max() < 3e-2 * np.abs(jac[0, active]).max()
+    # Opening the hand deactivates them: home has no pair within the safe distance.
+    assert tm.evaluate(model.home)[0].max() <= tm.evaluate(q)[0].max()

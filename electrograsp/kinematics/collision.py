@@ -24,7 +24,8 @@ from .fk import Kinematics
 from .model import RobotModel
 from .urdf import Geometry
 
-__all__ = ["CollisionModel", "DistanceSet", "Obstacle", "obstacle_box", "obstacle_from_mesh"]
+__all__ = ["CollisionModel", "DistanceBatch", "DistanceSet", "MeshBroadPhase", "Obstacle", "obstacle_box",
+           "obstacle_from_mesh"]
 
 #: Links whose primitives are closer than this at the home pose are treated as always in contact
 #: (adjacent by construction) and excluded from self-collision [m].
@@ -63,18 +64,80 @@ def _primitive_distance(g: Geometry, p_local: np.ndarray) -> float:
     return outside if outside > 0 else abs(max(dr, dz))
 
 
+#: Mesh obstacles: edges are subdivided to at most this length before their vertices go into the
+#: broad phase's k-d tree, so every surface point lies within COVER of a tree vertex [m].
+BROAD_EDGE = 0.004
+#: Node spacing of a mesh obstacle's inside/outside grid (broad phase) and its margin beyond the
+#: mesh's bounding box [m].
+BROAD_SPACING = 0.005
+BROAD_MARGIN = 0.01
+
+
+@dataclass(frozen=True)
+class MeshBroadPhase:
+    """A conservative distance bound for a closed mesh obstacle, in the obstacle's own frame.
+
+    ``tree`` holds the vertices of the mesh subdivided to edges <= BROAD_EDGE, so the true distance of
+    x to the surface lies in [tree distance - cover, tree distance]; ``inside (nx, ny, nz)`` flags the
+    nodes of a grid (``origin``, ``spacing``) inside the mesh (scanline parity). A point farther from
+    the surface than half a cell diagonal is on the same side as its nearest node.
+    """
+
+    tree: object
+    cover: float
+    origin: np.ndarray
+    spacing: np.ndarray
+    inside: np.ndarray
+
+    def lower_bound(self, points: np.ndarray) -> np.ndarray:
+        """(P,) lower bounds of the signed distance [m] of ``points (P, 3)`` (obstacle frame); -inf
+        where the point may be inside."""
+        d, _ = self.tree.query(points)
+        lb = d - self.cover
+        shape = np.array(self.inside.shape)
+        idx = np.rint((points - self.origin) / self.spacing).astype(int)
+        in_box = ((idx >= 0) & (idx < shape)).all(axis=1)
+        node_in = np.zeros(len(points), dtype=bool)
+        ib = idx[in_box]
+        node_in[in_box] = self.inside[ib[:, 0], ib[:, 1], ib[:, 2]]
+        half_diag = 0.5 * float(np.linalg.norm(self.spacing))
+        sure_out = ~in_box | (~node_in & (lb > half_diag))
+        return np.where(sure_out, lb, -np.inf)
+
+
+def _mesh_broad_phase(mesh: trimesh.Trimesh) -> MeshBroadPhase:
+    from scipy.spatial import cKDTree
+
+    from ..electrostatics import _grid
+
+    v, f = trimesh.remesh.subdivide_to_size(mesh.vertices, mesh.faces, max_edge=BROAD_EDGE)
+    edges = np.linalg.norm(v[f] - v[np.roll(f, 1, axis=1)], axis=-1)
+    # Any point of a triangle lies within max(edge) / sqrt(3) of one of its vertices.
+    cover = float(edges.max()) / np.sqrt(3.0)
+    lo = np.asarray(mesh.bounds[0]) - BROAD_MARGIN
+    hi = np.asarray(mesh.bounds[1]) + BROAD_MARGIN
+    shape = np.maximum(np.ceil((hi - lo) / BROAD_SPACING).astype(int) + 1, 2)
+    spacing = (hi - lo) / (shape - 1)
+    tri = np.ascontiguousarray(np.asarray(mesh.vertices, dtype=float)[np.asarray(mesh.faces)])
+    inside = _grid.grid_inside(lo, spacing, shape, tri)
+    return MeshBroadPhase(cKDTree(v), cover, lo, spacing, inside)
+
+
 @dataclass(frozen=True)
 class Obstacle:
     """An fcl collision object with a bounding sphere (``center (3,)`` [m] in the robot's base frame,
-    ``radius`` [m]) for the broad phase."""
+    ``radius`` [m]) for the broad phase; mesh obstacles also carry a :class:`MeshBroadPhase` and their
+    ``pose (4, 4)`` (base from obstacle frame)."""
 
     obj: fcl.CollisionObject
     center: np.ndarray
     radius: float
+    broad: MeshBroadPhase | None = None
+    pose: np.ndarray | None = None
 
 
 def obstacle_from_mesh(mesh: trimesh.Trimesh, pose: np.ndarray | None = None) -> Obstacle:
-    """An obstacle (fcl BVH) from a mesh [m], placed at ``pose (4, 4)`` in the robot's base frame."""
+    """An obstacle (fcl BVH) from a closed mesh [m], placed at ``pose (4, 4)`` in the robot's base frame."""
     bvh = fcl.BVHModel()
     bvh.beginModel(len(mesh.vertices), len(mesh.faces))
     bvh.addSubModel(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32))
@@ -83,8 +146,9 @@ def obstacle_from_mesh(mesh: trimesh.Trimesh, pose: np.ndarray | None = None) ->
     v = np.asarray(mesh.vertices, dtype=float)
     c = 0.5 * (v.min(axis=0) + v.max(axis=0))
     radius = float(np.linalg.norm(v - c, axis=1).max())
+    broad = _mesh_broad_phase(mesh) if mesh.is_watertight else None
     return Obstacle(fcl.CollisionObject(bvh, fcl.Transform(pose[:3, :3], pose[:3, 3])),
-                    pose[:3, :3] @ c + pose[:3, 3], radius)
+                    pose[:3, :3] @ c + pose[:3, 3], radius, broad, pose.copy())
 
 
 def obstacle_box(extents, pose: np.ndarray | None = None) -> Obstacle:
@@ -128,6 +192,24 @@ class DistanceSet:
         return float(self.distance.min()) if len(self.distance) else np.inf
 
 
+@dataclass(frozen=True)
+class DistanceBatch:
+    """:class:`DistanceSet` for K configurations: ``distance (K, P)``, ``points (K, P, 2, 3)``,
+    ``gradient (K, P, n)``; ``pairs (P, 2)`` as there. ``checked (K, P)`` marks the pairs fcl computed;
+    the others were beyond the cutoff: their distance is the bounding-sphere gap (a lower bound) and
+    their gradient zero."""
+
+    distance: np.ndarray
+    pairs: np.ndarray
+    points: np.ndarray
+    gradient: np.ndarray
+    checked: np.ndarray
+
+    def at(self, k: int) -> DistanceSet:
+        """The distances of configuration ``k``."""
+        return DistanceSet(self.distance[k], self.pairs, self.points[k], self.gradient[k])
+
+
 class CollisionModel:
     """fcl collision objects for a robot, placed at a configuration by :meth:`update`."""
 
@@ -142,6 +224,8 @@ class CollisionModel:
                 self.prims.append((li, g))
         self.objects = [fcl.CollisionObject(_fcl_geometry(g), fcl.Transform()) for _, g in self.prims]
         self.radii = np.array([_bounding_radius(g) for _, g in self.prims])
+        self._prim_link = np.array([li for li, _ in self.prims], dtype=int)
+        self._prim_origin = np.array([g.origin for _, g in self.prims], dtype=float).reshape(-1, 4, 4)
         self._request = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
         self._q = None
         self._poses = None
@@ -172,8 +256,7 @@ class CollisionModel:
         q = np.asarray(q, dtype=float)
         self._q = q
         self._poses = self.kin.link_poses(q)[0] if poses is None else poses
-        for obj, (li, g) in zip(self.objects, self.prims, strict=True):
-            t = self._poses[li] @ g.origin
+        for obj, t in zip(self.objects, self._poses[self._prim_link] @ self._prim_origin, strict=True):
             obj.setTransform(fcl.Transform(t[:3, :3], t[:3, 3]))
 
     def _pair(self, a: fcl.CollisionObject, b: fcl.CollisionObject):
@@ -181,28 +264,97 @@ class CollisionModel:
         d = fcl.distance(a, b, self._request, res)
         return d, np.array(res.nearest_points[0]), np.array(res.nearest_points[1])
 
-    def _robot_first(self, prim: int, p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        li, g = self.prims[prim]
-        t = self._poses[li] @ g.origin
-        inv = np.linalg.inv(t)
-        d1 = _primitive_distance(g, inv[:3, :3] @ p1 + inv[:3, 3])
-        d2 = _primitive_distance(g, inv[:3, :3] @ p2 + inv[:3, 3])
+    @staticmethod
+    def _robot_first(g: Geometry, t: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(point on primitive g placed at t, the other point)."""
+        rot, trans = t[:3, :3], t[:3, 3]
+        d1 = _primitive_distance(g, rot.T @ (p1 - trans))
+        d2 = _primitive_distance(g, rot.T @ (p2 - trans))
         return (p1, p2) if d1 <= d2 else (p2, p1)
 
-    def _unit(self, d: float, pr: np.ndarray, po: np.ndarray, cr: np.ndarray, co: np.ndarray) -> np.ndarray:
+    @staticmethod
+    def _units(d: np.ndarray, pr: np.ndarray, po: np.ndarray, cr: np.ndarray, co: np.ndarray) -> np.ndarray:
+        """Unit directions (A, 3) along which the signed distance grows, for the robot point."""
         v = pr - po
-        n = np.linalg.norm(v)
-        if n < WITNESS_EPS:
-            v = cr - co
-            n = np.linalg.norm(v)
-            return v / n if n > 0 else np.zeros(3)
-        return np.sign(d if d != 0 else 1.0) * v / n
+        n = np.linalg.norm(v, axis=1)
+        sign = np.where(d < 0, -1.0, 1.0)
+        out = sign[:, None] * v / np.where(n > WITNESS_EPS, n, 1.0)[:, None]
+        touch = n <= WITNESS_EPS
+        if touch.any():  # witness points coincide: push along the line between the centres
+            vc = cr[touch] - co[touch]
+            nc = np.linalg.norm(vc, axis=1)
+            out[touch] = np.where(nc[:, None] > 0, vc / np.where(nc > 0, nc, 1.0)[:, None], 0.0)
+        return out
 
-    def _jac_at(self, prim: int, point: np.ndarray) -> np.ndarray:
-        li = self.prims[prim][0]
-        pose = self._poses[li]
-        local = np.linalg.solve(pose, np.append(point, 1.0))[:3]
-        return self.kin.attached(self._q, [li], [local], poses=self._poses[None])[1][0, 0]
+    def _point_jacobians(self, frames, k: np.ndarray, links: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Jacobians (A, 3, n) [m/rad] of world points ``points (A, 3)`` fixed to ``links (A,)`` at
+        configurations ``k (A,)`` of a batch whose joint frames are ``frames`` (axes, origins)."""
+        axes, origins = frames[0][k], frames[1][k]  # (A, nj, 3)
+        rel = points[:, None, :] - origins
+        jj = np.where(self.kin._prismatic[None, :, None], axes, np.cross(axes, rel))
+        jj = jj * self.kin.ancestors[links][:, :, None]
+        return np.einsum("ajd,jn->adn", jj, self.model.coupling)
+
+    def _batch(self, q, pairs: np.ndarray, obstacles: list[Obstacle] | None, cutoff: float, gradient: bool,
+               poses: np.ndarray | None) -> DistanceBatch:
+        """Distances of ``pairs`` (robot primitive, obstacle) or, with ``obstacles`` None, (primitive,
+        primitive) at every configuration of ``q (K, n)``."""
+        q = self.kin._as_q(q)
+        k_n, n = q.shape
+        poses = self.kin.link_poses(q) if poses is None else poses
+        if poses.ndim == 3:
+            poses = poses[None]
+        prim_t = poses[:, self._prim_link] @ self._prim_origin  # (K, prims, 4, 4)
+        a_idx, b_idx = pairs[:, 0], pairs[:, 1]
+        centres = prim_t[..., :3, 3]  # (K, prims, 3)
+        ca = centres[:, a_idx]
+        if obstacles is None:
+            cb, rb = centres[:, b_idx], self.radii[b_idx]
+        else:
+            cb = np.broadcast_to(np.array([o.center for o in obstacles]).reshape(-1, 3)[b_idx], ca.shape)
+            rb = np.array([o.radius for o in obstacles])[b_idx]
+        gap = np.linalg.norm(ca - cb, axis=-1) - self.radii[a_idx] - rb
+        if obstacles is not None and np.isfinite(cutoff):
+            # Mesh obstacles: a tighter bound from the distance of each primitive's centre to the surface.
+            for o, ob in enumerate(obstacles):
+                cols = np.flatnonzero(b_idx == o)
+                if ob.broad is None or not len(cols):
+                    continue
+                near = gap[:, cols] <= cutoff
+                if not near.any():
+                    continue
+                kk, cc = np.nonzero(near)
+                inv = np.linalg.inv(ob.pose)
+                local = ca[kk, cols[cc]] @ inv[:3, :3].T + inv[:3, 3]
+                bound = ob.broad.lower_bound(local) - self.radii[a_idx[cols[cc]]]
+                gap[kk, cols[cc]] = np.maximum(gap[kk, cols[cc]], bound)
+        checked = gap <= cutoff
+        dist = gap.copy()
+        points = np.stack([ca, cb], axis=2).copy()
+        for k, p in zip(*np.nonzero(checked), strict=True):
+            a, b = a_idx[p], b_idx[p]
+            ta = prim_t[k, a]
+            self.objects[a].setTransform(fcl.Transform(ta[:3, :3], ta[:3, 3]))
+            if obstacles is None:
+                tb = prim_t[k, b]
+                self.objects[b].setTransform(fcl.Transform(tb[:3, :3], tb[:3, 3]))
+                other = self.objects[b]
+            else:
+                other = obstacles[b].obj
+            d, p1, p2 = self._pair(self.objects[a], other)
+            dist[k, p] = d
+            points[k, p] = self._robot_first(self.prims[a][1], ta, p1, p2)
+        grad = np.zeros((k_n, len(pairs), n))
+        kk, pp = np.nonzero(checked)
+        if gradient and len(kk):
+            u = self._units(dist[kk, pp], points[kk, pp, 0], points[kk, pp, 1], ca[kk, pp], cb[kk, pp])
+            frames = self.kin._joint_frames(poses)
+            jac = self._point_jacobians(frames, kk, self._prim_link[a_idx[pp]], points[kk, pp, 0])
+            if obstacles is None:
+                jac = jac - self._point_jacobians(frames, kk, self._prim_link[b_idx[pp]], points[kk, pp, 1])
+            grad[kk, pp] = np.einsum("ad,adn->an", u, jac)
+        self._q, self._poses = None, None  # the objects now sit at mixed configurations
+        return DistanceBatch(dist, pairs.copy(), points, grad, checked)
 
     def obstacle_distances(self, q, obstacles: list, *, gradient: bool = True, cutoff: float = np.inf,
                            poses: np.ndarray | None = None) -> DistanceSet:
@@ -213,44 +365,27 @@ class CollisionModel:
         """
         if np.ndim(q) != 1:
             raise InvalidInputError("obstacle_distances takes one configuration q of shape (n,)")
-        self.update(q, poses)
-        n = self.model.dof
-        obs = [_as_obstacle(o) for o in obstacles]
-        dist, pairs, pts, grads = [], [], [], []
-        for i, obj in enumerate(self.objects):
-            ci = np.asarray(obj.getTranslation())
-            for k, ob in enumerate(obs):
-                gap = float(np.linalg.norm(ci - ob.center)) - self.radii[i] - ob.radius
-                pairs.append((i, k))
-                if gap > cutoff:
-                    dist.append(gap)
-                    pts.append((ci, ob.center))
-                    grads.append(np.zeros(n))
-                    continue
-                d, p1, p2 = self._pair(obj, ob.obj)
-                pr, po = self._robot_first(i, p1, p2)
-                dist.append(d)
-                pts.append((pr, po))
-                if gradient:
-                    u = self._unit(d, pr, po, ci, ob.obj.getTranslation())
-                    grads.append(u @ self._jac_at(i, pr))
-                else:
-                    grads.append(np.zeros(n))
-        return DistanceSet(np.array(dist), np.array(pairs, dtype=int).reshape(-1, 2),
-                           np.array(pts).reshape(-1, 2, 3), np.array(grads).reshape(-1, n))
+        batch = self.obstacle_distances_batch(np.asarray(q, dtype=float)[None], obstacles, gradient=gradient,
+                                              cutoff=cutoff, poses=None if poses is None else poses[None])
+        return batch.at(0)
 
-    def self_distances(self, q, *, gradient: bool = True) -> DistanceSet:
-        """Signed distances of the non-adjacent primitive pairs at ``q (n,)``."""
-        self.update(q)
-        n = self.model.dof
-        dist, pts, grads = [], [], []
-        for a, b in self.self_pairs:
-            d, p1, p2 = self._pair(self.objects[a], self.objects[b])
-            pa, pb = self._robot_first(a, p1, p2)
-            dist.append(d)
-            pts.append((pa, pb))
-            if gradient:
-                u = self._unit(d, pa, pb, self.objects[a].getTranslation(), self.objects[b].getTranslation())
-                grads.append(u @ (self._jac_at(a, pa) - self._jac_at(b, pb)))
-        return DistanceSet(np.array(dist), self.self_pairs.copy(), np.array(pts).reshape(-1, 2, 3),
-                           np.array(grads).reshape(-1, n))
+    def obstacle_distances_batch(self, q, obstacles: list, *, gradient: bool = True, cutoff: float = np.inf,
+                                 poses: np.ndarray | None = None) -> DistanceBatch:
+        """:meth:`obstacle_distances` for every configuration of ``q (K, n)`` (a whole trajectory):
+        one batched kinematics pass, fcl only for pairs within ``cutoff``, Jacobians in one batch."""
+        obs = [_as_obstacle(o) for o in obstacles]
+        npr = len(self.prims)
+        pairs = np.array([(i, k) for i in range(npr) for k in range(len(obs))], dtype=int).reshape(-1, 2)
+        return self._batch(q, pairs, obs, cutoff, gradient, poses)
+
+    def self_distances(self, q, *, gradient: bool = True, cutoff: float = np.inf) -> DistanceSet:
+        """Signed distances of the non-adjacent primitive pairs at ``q (n,)`` (``cutoff`` as in
+        :meth:`obstacle_distances`)."""
+        if np.ndim(q) != 1:
+            raise InvalidInputError("self_distances takes one configuration q of shape (n,)")
+        return self.self_distances_batch(np.asarray(q)[None], gradient=gradient, cutoff=cutoff).at(0)
+
+    def self_distances_batch(self, q, *, gradient: bool = True, cutoff: float = np.inf,
+                             poses: np.ndarray | None = None) -> DistanceBatch:
+        """:meth:`self_distances` for every configuration of ``q (K, n)``."""
+        return self._batch(q, self.self_pairs, None, cutoff, gradient, poses)

@@ -15,7 +15,7 @@ point Jacobians [m/rad]: d phi/dq = d phi/dx . dx/dq, per interaction point.
   p_{i+2}) x E / 2.
 - :class:`CollisionMap` hinge on the reciprocal distance of every robot primitive to obstacles (fcl):
   phi = max(0, 1/d - 1/d_safe) [1/m], zero beyond d_safe, continued linearly below d_min (contact,
-  penetration); target 0.
+  penetration); target 0. :class:`SelfCollisionMap` the same over non-adjacent pairs of robot primitives.
 - :class:`JointLimitMap` hinge beyond a margin inside the joint limits [rad]; target 0.
 """
 
@@ -28,7 +28,8 @@ from ..kinematics import CollisionModel, Kinematics
 from ..kinematics.model import RobotModel
 from .task import TaskMap
 
-__all__ = ["CollisionMap", "CoordinateMap", "CoverageMap", "DirectionMap", "JointLimitMap", "PotentialMap"]
+__all__ = ["CollisionMap", "CoordinateMap", "CoverageMap", "DirectionMap", "JointLimitMap", "PotentialMap",
+           "SelfCollisionMap"]
 
 # Dunavant's degree-5 rule on a triangle: barycentric points (7, 3) and weights (7,), sum 1.
 from ..electrostatics._flux import _B as _RULE_B  # noqa: E402
@@ -181,6 +182,22 @@ class CoverageMap(TaskMap):
         return flux @ self.mix.T, np.einsum("mw,kwn->kmn", self.mix, dflux)
 
 
+def _reciprocal_hinge(d: np.ndarray, grad: np.ndarray, safe: float, dmin: float) -> tuple[np.ndarray, np.ndarray]:
+    """phi = max(0, 1/d - 1/safe) (..., P) and its Jacobian (..., P, n) from distances d and dd/dq.
+
+    Closer than dmin (contact, penetration) the hinge continues linearly, so it stays finite and C1 and
+    still pushes out with the slope it had at dmin."""
+    phi = np.zeros_like(d)
+    slope = np.zeros_like(d)
+    far = (d < safe) & (d >= dmin)
+    close = d < dmin
+    phi[far] = 1.0 / d[far] - 1.0 / safe
+    slope[far] = -1.0 / d[far] ** 2
+    phi[close] = 1.0 / dmin - 1.0 / safe + (dmin - d[close]) / dmin**2
+    slope[close] = -1.0 / dmin**2
+    return phi, slope[..., None] * grad
+
+
 class CollisionMap(TaskMap):
     """max(0, 1/d - 1/d_safe) [1/m] per robot primitive and obstacle (fcl signed distance d)."""
 
@@ -198,23 +215,28 @@ class CollisionMap(TaskMap):
         self.n = model.dof
 
     def evaluate(self, q):
-        q = np.atleast_2d(q)
-        phi = np.zeros((len(q), self.dim))
-        jac = np.zeros((len(q), self.dim, self.n))
-        poses = self.cm.kin.link_poses(q)  # one batched pass for the whole trajectory
-        for k, qk in enumerate(q):
-            ds = self.cm.obstacle_distances(qk, self.obstacles, cutoff=self.safe, poses=poses[k])
-            d = ds.distance
-            active = d < self.safe
-            far = active & (d >= self.dmin)
-            phi[k, far] = 1.0 / d[far] - 1.0 / self.safe
-            jac[k, far] = -(1.0 / d[far] ** 2)[:, None] * ds.gradient[far]
-            # Closer than dmin (contact, penetration): continue the hinge linearly, so it stays finite
-            # and C1 and still pushes out with the slope it had at dmin.
-            close = active & (d < self.dmin)
-            phi[k, close] = 1.0 / self.dmin - 1.0 / self.safe + (self.dmin - d[close]) / self.dmin**2
-            jac[k, close] = -(1.0 / self.dmin**2) * ds.gradient[close]
-        return phi, jac
+        ds = self.cm.obstacle_distances_batch(np.atleast_2d(q), self.obstacles, cutoff=self.safe)
+        return _reciprocal_hinge(ds.distance, ds.gradient, self.safe, self.dmin)
+
+
+class SelfCollisionMap(TaskMap):
+    """max(0, 1/d - 1/d_safe) [1/m] per pair of non-adjacent robot primitives (see :class:`CollisionMap`;
+    the pairs are ``CollisionModel.self_pairs``: links touching by construction are left out)."""
+
+    name = "self_collision"
+
+    def __init__(self, model: RobotModel, *, safe_distance: float = 0.01, min_distance: float = 1e-3,
+                 collision: CollisionModel | None = None) -> None:
+        if not safe_distance > min_distance > 0:
+            raise InvalidInputError("SelfCollisionMap needs safe_distance > min_distance > 0 [m]")
+        self.cm = collision or CollisionModel(model)
+        self.safe = float(safe_distance)
+        self.dmin = float(min_distance)
+        self.dim = len(self.cm.self_pairs)
+
+    def evaluate(self, q):
+        ds = self.cm.self_distances_batch(np.atleast_2d(q), cutoff=self.safe)
+        return _reciprocal_hinge(ds.distance, ds.gradient, self.safe, self.dmin)
 
 
 class JointLimitMap(TaskMap):
