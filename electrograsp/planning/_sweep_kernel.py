@@ -81,12 +81,13 @@ def _lu_solve(k: np.ndarray, b: np.ndarray, rcond_min: float) -> tuple[np.ndarra
 
 @njit(**_JIT)
 def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, cov: np.ndarray,
-          lam_scaled: float, damp: float, rcond_min: float) -> tuple[np.ndarray, int, int, int]:
+          lam_scaled: float, damp: float, rcond_min: float, identity_a: bool) -> tuple[np.ndarray, int, int, int]:
     """Belief means (T+1, d) of one sweep, and (status, stage, t) of the first failure (status 0: none).
 
     ``x`` the linearisation trajectory, ``r_mat (T+1, d, d)`` / ``r_vec (T+1, d)`` the task messages,
     ``a`` the transition, ``cov`` its covariance, ``lam_scaled`` the damping times the prior's scale
-    (pull towards ``x``), ``damp`` the total diagonal added to the beliefs' precision.
+    (pull towards ``x``), ``damp`` the total diagonal added to the beliefs' precision; ``identity_a``
+    skips the products with ``a`` (the kinematic prior, a = I).
     """
     steps, d = x.shape
     eye = np.eye(d)
@@ -101,8 +102,14 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
         gain, status = _lu_solve(eye + pm[t] @ r_mat[t], rhs, rcond_min)
         if status != OK:
             return x, status, 0, t
-        m[t + 1] = a @ gain[:, 0]
-        nxt = a @ gain[:, 1:] @ a.T + cov
+        mu = np.ascontiguousarray(gain[:, 0])
+        pp = np.ascontiguousarray(gain[:, 1:])
+        if identity_a:
+            m[t + 1] = mu
+            nxt = pp + cov
+        else:
+            m[t + 1] = a @ mu
+            nxt = a @ pp @ a.T + cov
         pm[t + 1] = 0.5 * (nxt + nxt.T)
     v = np.zeros((steps, d))
     vm = np.zeros((steps, d, d))
@@ -114,9 +121,13 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
         sol, status = _lu_solve(eye + lm @ cov, rhs2, rcond_min)
         if status != OK:
             return x, status, 1, t
-        nxt = a.T @ np.ascontiguousarray(sol[:, :d]) @ a
+        if identity_a:
+            nxt = np.ascontiguousarray(sol[:, :d])
+            v[t - 1] = sol[:, d]
+        else:
+            nxt = a.T @ np.ascontiguousarray(sol[:, :d]) @ a
+            v[t - 1] = a.T @ np.ascontiguousarray(sol[:, d])
         vm[t - 1] = 0.5 * (nxt + nxt.T)
-        v[t - 1] = a.T @ np.ascontiguousarray(sol[:, d])
     out = x.copy()
     rhs3 = np.empty((d, 1))
     for t in range(1, steps):

@@ -230,7 +230,7 @@ class Aico:
         out, status, stage, t = _sweep_kernel.sweep(np.ascontiguousarray(x), np.ascontiguousarray(r_mat),
                                                     np.ascontiguousarray(r_vec), np.ascontiguousarray(self.a),
                                                     np.ascontiguousarray(self.cov), lam * self.scale, damp,
-                                                    RCOND_MIN)
+                                                    RCOND_MIN, not self.params.dynamic)
         if status != _sweep_kernel.OK:
             what = "singular to working precision; raise the damping or the precision floor" \
                 if status == _sweep_kernel.SINGULAR else "not finite"

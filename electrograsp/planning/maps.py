@@ -29,7 +29,7 @@ from ..kinematics.model import RobotModel
 from .task import TaskMap
 
 __all__ = ["CollisionMap", "CoordinateMap", "CoverageMap", "DirectionMap", "JointLimitMap", "PotentialMap",
-           "SelfCollisionMap"]
+           "SelfCollisionMap", "ForceClosureMap"]
 
 # Dunavant's degree-5 rule on a triangle: barycentric points (7, 3) and weights (7,), sum 1.
 from ..electrostatics._flux import _B as _RULE_B  # noqa: E402
@@ -258,3 +258,6 @@ class JointLimitMap(TaskMap):
         idx = np.arange(self.dim)
         jac[:, idx, idx] = (over | under).astype(float)
         return phi, jac
+
+
+from .force_closure import ForceClosureMap  # noqa: E402  (its own module: FD machinery and contacts)
