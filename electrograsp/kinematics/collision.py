@@ -231,6 +231,15 @@ class CollisionModel:
         self._poses = None
         self.self_pairs = self._self_pairs(self_ignore or set())
 
+    def prims_of(self, links) -> np.ndarray:
+        """Indices of the primitives on the named ``links``; unknown names are refused."""
+        names = self.model.link_names
+        unknown = sorted(set(links) - set(names))
+        if unknown:
+            raise InvalidInputError(f"{self.model.name} has no links {unknown}; links: {names}")
+        wanted = {self.model.link_index(n) for n in links}
+        return np.array([i for i, (li, _) in enumerate(self.prims) if li in wanted], dtype=int)
+
     def _self_pairs(self, ignore: set[tuple[str, str]]) -> np.ndarray:
         parent = {}
         for j in self.model.urdf.joints.values():
@@ -370,12 +379,13 @@ class CollisionModel:
         return batch.at(0)
 
     def obstacle_distances_batch(self, q, obstacles: list, *, gradient: bool = True, cutoff: float = np.inf,
-                                 poses: np.ndarray | None = None) -> DistanceBatch:
+                                 poses: np.ndarray | None = None, prims=None) -> DistanceBatch:
         """:meth:`obstacle_distances` for every configuration of ``q (K, n)`` (a whole trajectory):
-        one batched kinematics pass, fcl only for pairs within ``cutoff``, Jacobians in one batch."""
+        one batched kinematics pass, fcl only for pairs within ``cutoff``, Jacobians in one batch.
+        ``prims`` restricts the robot primitives (indices into ``self.prims``; default all)."""
         obs = [_as_obstacle(o) for o in obstacles]
-        npr = len(self.prims)
-        pairs = np.array([(i, k) for i in range(npr) for k in range(len(obs))], dtype=int).reshape(-1, 2)
+        chosen = range(len(self.prims)) if prims is None else prims
+        pairs = np.array([(i, k) for i in chosen for k in range(len(obs))], dtype=int).reshape(-1, 2)
         return self._batch(q, pairs, obs, cutoff, gradient, poses)
 
     def self_distances(self, q, *, gradient: bool = True, cutoff: float = np.inf) -> DistanceSet:

@@ -199,23 +199,26 @@ def _reciprocal_hinge(d: np.ndarray, grad: np.ndarray, safe: float, dmin: float)
 
 
 class CollisionMap(TaskMap):
-    """max(0, 1/d - 1/d_safe) [1/m] per robot primitive and obstacle (fcl signed distance d)."""
+    """max(0, 1/d - 1/d_safe) [1/m] per robot primitive and obstacle (fcl signed distance d); ``links``
+    restricts the primitives to those links (order: primitive-major, obstacle-minor)."""
 
     name = "collision"
 
     def __init__(self, model: RobotModel, obstacles: list, *, safe_distance: float = 0.02,
-                 min_distance: float = 1e-3, collision: CollisionModel | None = None) -> None:
+                 min_distance: float = 1e-3, collision: CollisionModel | None = None, links=None) -> None:
         if not safe_distance > min_distance > 0:
             raise InvalidInputError("CollisionMap needs safe_distance > min_distance > 0 [m]")
         self.cm = collision or CollisionModel(model)
         self.obstacles = list(obstacles)
         self.safe = float(safe_distance)
         self.dmin = float(min_distance)
-        self.dim = len(self.cm.prims) * len(self.obstacles)
+        # Only these links' primitives (e.g. the arm and palm, not the fingers that are meant to touch).
+        self.prims = np.arange(len(self.cm.prims)) if links is None else self.cm.prims_of(links)
+        self.dim = len(self.prims) * len(self.obstacles)
         self.n = model.dof
 
     def evaluate(self, q):
-        ds = self.cm.obstacle_distances_batch(np.atleast_2d(q), self.obstacles, cutoff=self.safe)
+        ds = self.cm.obstacle_distances_batch(np.atleast_2d(q), self.obstacles, cutoff=self.safe, prims=self.prims)
         return _reciprocal_hinge(ds.distance, ds.gradient, self.safe, self.dmin)
 
 
