@@ -6,6 +6,7 @@ folder named by ``$ELECTROGRASP_ROBOTS``.
 
 from __future__ import annotations
 
+import copy
 import os
 from functools import lru_cache
 from pathlib import Path
@@ -33,14 +34,25 @@ def available() -> tuple[str, ...]:
     return tuple(sorted(p.parent.name for p in robots_dir().glob("*/robot.yaml")))
 
 
+# libyaml's loader when PyYAML was built with it: the human hand's robot.yaml parses ~10x faster.
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+@lru_cache(maxsize=64)
+def _parsed(path: Path, mtime: float) -> dict:
+    try:
+        return yaml.load(path.read_text(), Loader=_YAML_LOADER) or {}  # noqa: S506 - a safe loader
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path} is not valid YAML: {exc}") from exc
+
+
 def _config(name: str) -> tuple[Path, dict]:
     folder = robots_dir() / name
-    if not (folder / "robot.yaml").exists():
+    path = folder / "robot.yaml"
+    if not path.exists():
         raise InvalidInputError(f"unknown robot {name!r}; available: {list(available())}")
-    try:
-        cfg = yaml.safe_load((folder / "robot.yaml").read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{folder / 'robot.yaml'} is not valid YAML: {exc}") from exc
+    # Parsed once per file version; callers get their own copy (loading may rewrite parts of it).
+    cfg = copy.deepcopy(_parsed(path, path.stat().st_mtime))
     if "compose" in cfg:
         cfg = compose_config(folder, cfg, robots_dir())
     return folder, cfg

@@ -226,3 +226,12 @@ def test_mesh_broad_phase_never_overestimates_the_distance_and_never_misses_the_
     # and it is useful: far points get a bound within a cell diagonal and the cover of the true distance
     far = true > 0.02
     assert (true[far] - bound[far] < 0.01).all()
+
+
+@pytest.mark.parametrize("name", ["lwr4_shadow", "human_hand", "kcl_metamorphic"])
+def test_compiled_link_poses_equal_the_numpy_composition(name):
+    model = robots.load(name)
+    kin = Kinematics(model)
+    rng = np.random.default_rng(7)
+    q = rng.uniform(model.lower, model.upper, (9, model.dof))
+    assert np.allclose(kin.link_poses(q), kin._link_poses_numpy(q), atol=1e-12)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["KIND_FIXED", "KIND_PRISMATIC", "KIND_REVOLUTE", "fk_points"]
+__all__ = ["KIND_FIXED", "KIND_PRISMATIC", "KIND_REVOLUTE", "fk_points", "fk_poses"]
 
 KIND_FIXED = 0
 KIND_REVOLUTE = 1
@@ -138,3 +138,18 @@ def fk_points(qa, coupling_col, coupling_mult, coupling_off, parent, child, orig
                 jac[k, m, 1, col] += mult * cy
                 jac[k, m, 2, col] += mult * cz
     return pos, jac
+
+
+@njit(**_JIT)
+def fk_poses(qa, coupling_col, coupling_mult, coupling_off, parent, child, origin, kind, axis, mj):
+    """Link poses (K, n_links, 4, 4) for actuated joints ``qa (K, n)`` (arguments as :func:`fk_points`)."""
+    k_n = qa.shape[0]
+    nl = 1 + parent.shape[0]
+    nj = coupling_col.shape[0]
+    out = np.empty((k_n, nl, 4, 4))
+    qj = np.empty(nj)
+    for k in range(k_n):
+        for j in range(nj):
+            qj[j] = coupling_mult[j] * qa[k, coupling_col[j]] + coupling_off[j]
+        _poses_one(qj, parent, child, origin, kind, axis, mj, out[k])
+    return out

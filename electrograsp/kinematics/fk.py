@@ -100,6 +100,12 @@ class Kinematics:
     def link_poses(self, q) -> np.ndarray:
         """Poses (K, n_links, 4, 4) of every link in the base frame."""
         q = self._as_q(q)
+        d = self._kernel_data
+        return K.fk_poses(q, d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8])
+
+    def _link_poses_numpy(self, q) -> np.ndarray:
+        """:meth:`link_poses` in numpy (the reference the compiled kernel is tested against)."""
+        q = self._as_q(q)
         qj = self.model.joint_values(q)
         k = len(q)
         poses = np.empty((k, len(self.model.link_names), 4, 4))
