@@ -294,7 +294,7 @@ class _Problem:
         n = model.dof
         c = model.coupling
         self._identity_coupling = c.shape[0] == c.shape[1] and np.array_equal(c, np.eye(n))
-        self.hand_cols = np.array([j for j, name in enumerate(model.joint_names) if not name.startswith("hh_wrist")])
+        self.hand_cols = np.array([j for j, name in enumerate(model.actuated) if not name.startswith("hh_wrist")])
         self.posture = np.zeros(n)
         self.posture[self.hand_cols] = params.posture_weight
         # The wrist chain: joints 0..5, the palm fixed to the last wrist link.
@@ -471,7 +471,7 @@ def fit_hand(frames: MarkerFrames, params: HandFitParams = HandFitParams(), robo
     ores = np.full_like(pres, np.nan)
     ores[ui] = _rotation_error(prob, q_fit, rot, valid)
     points = prob.kin.points(q)
-    fit = HandFit(robot, float(hl), tuple(model.joint_names), frames.t.copy(), q, pres, ores, usable,
+    fit = HandFit(robot, float(hl), tuple(model.actuated), frames.t.copy(), q, pres, ores, usable,
                   tuple(p.name for p in model.points), points, tuple(frames.stations))
     log.info("hand fit: %s", fit.summary())
     return fit
