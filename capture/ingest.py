@@ -1,6 +1,6 @@
 """From raw capture files to a digitised session: Liberty log + depth frames -> :class:`capture.session.Session`.
 
-Steps (each reported to ``progress(stage, fraction)`` if given):
+Steps (each reported to ``progress(stage, overall fraction done)`` if given):
 
 1. calibration: ``calibration.json`` (``tracker_points_m`` and ``world_points_m``, N x 3 each) through
    :func:`capture.hand.calibrate`, or a given :class:`~capture.hand.Calibration`;
@@ -92,14 +92,14 @@ def ingest(polhemus: str | os.PathLike, depth_dir: str | os.PathLike | None, *,
         cal = load_calibration(side) if side.exists() else Calibration()
         if not side.exists():
             log.warning("no calibration given and none beside the log: the tracker frame is taken as the world")
-    report("calibration", 1.0)
+    report("calibration", 0.05)
     liberty = read_liberty(polhemus, fill_gaps=fill_gaps)
     for p in liberty.problems:
         log.info("liberty %s: %s", polhemus, p.message)
     frames = MarkerFrames.from_liberty(liberty, cal)
-    report("markers", 1.0)
+    report("markers", 0.15)
     hand = fit_hand(frames, fit)
-    report("hand fit", 1.0)
+    report("hand fit", 0.6)
     info: dict = {}
     if object_mesh is None:
         mesh_world, info = reconstruct_folder(depth_dir, fusion)

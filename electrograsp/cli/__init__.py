@@ -49,7 +49,24 @@ def build_parser() -> argparse.ArgumentParser:
     field.add_parser(sub, common)
     robots_cli.add_parser(sub, common)
     demo.add_parser(sub, common)
+    _add_plugins(sub, common)
     return parser
+
+
+#: Entry-point group of subcommands contributed by other packages (capture, hil): ``add_parser(sub, common)``.
+PLUGIN_GROUP = "electrograsp.commands"
+
+
+def _add_plugins(sub, common: argparse.ArgumentParser) -> None:
+    """Subcommands of the installed plugins, in name order; one that fails to load is skipped with a warning."""
+    from importlib.metadata import entry_points
+
+    for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name):
+        try:
+            ep.load()(sub, common)
+        except Exception as exc:  # noqa: BLE001 - a broken plugin must not take the core CLI down
+            logging.getLogger("electrograsp.cli").warning("subcommand %r (%s) not available: %s", ep.name,
+                                                          ep.value, exc)
 
 
 def _log_handler(verbose: bool) -> tuple[logging.Logger, logging.Handler, int]:
