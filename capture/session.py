@@ -90,6 +90,13 @@ class Session:
         inv = np.linalg.inv(self.world_from_object)
         return self.hand.points @ inv[:3, :3].T + inv[:3, 3]
 
+    def demonstration(self):
+        """The :class:`electrograsp.transfer.Demonstration` of this session (what the core's transfer takes)."""
+        from electrograsp.transfer import Demonstration
+
+        return Demonstration(self.hand.t, self.hand.q, self.hand.hand_length, self.world_from_object,
+                             self.object_name, self.hand.robot)
+
     def summary(self) -> dict[str, Any]:
         """Counts, duration, gaps and fit residuals (for ``electrograsp capture inspect``)."""
         valid = self.markers.valid
@@ -302,3 +309,4 @@ def load_session(path: str | os.PathLike) -> Session:
     session = Session(manifest["object"], mesh, a["world_from_object"], hand, markers, cal,
                       dict(manifest.get("provenance", {})))
     return validate_session(session)
+

@@ -24,10 +24,11 @@ if TYPE_CHECKING:  # pragma: no cover
     from .errors import ElectrograspError
 
 __all__ = ["ElectrograspError", "__version__", "charge", "electrostatics", "errors", "grasp", "kinematics", "objects",
-           "planning", "render", "robots", "sim"]
+           "planning", "render", "robots", "sim", "transfer"]
 
 #: Subpackages and modules loaded on first attribute access.
-_SUBMODULES = ("electrostatics", "errors", "grasp", "kinematics", "objects", "planning", "render", "robots", "sim")
+_SUBMODULES = ("electrostatics", "errors", "grasp", "kinematics", "objects", "planning", "render", "robots", "sim",
+               "transfer")
 #: Re-exported names: name -> module that defines it.
 _REEXPORTS = {"charge": "electrostatics", "ElectrograspError": "errors"}
 

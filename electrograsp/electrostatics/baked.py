@@ -135,12 +135,13 @@ class BakedField:
         return {"p": p, "phi": phi, "E": e, "d": d, "uv": uv, "E_jac": ejac, "d_jac": djac, "uv_jac": uvjac,
                 "flagged": flagged, "fallback": fb}
 
-    def _all_far(self, pts: np.ndarray) -> bool:
-        """True when no point is within any triangle's near radius (the point-charge sum is the split)."""
+    def _far_from_all(self, pts: np.ndarray) -> np.ndarray:
+        """(n,) True where a point is beyond every triangle's near radius (there the point-charge sum is
+        the split evaluation's far part, and its Jacobian has a closed form)."""
         lo, hi = self.obj.mesh.bounds
         reach = float(np.sqrt(self.obj._tri[9].max()))
         gap = np.maximum(np.maximum(lo - pts, pts - hi), 0.0)
-        return bool((np.linalg.norm(gap, axis=1) > reach).all())
+        return np.linalg.norm(gap, axis=1) > reach
 
     def _outside_fields(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """phi, E outside the box: the multipole expansion beyond MULTIPOLE_SAFE_RADIUS object radii (good
@@ -177,14 +178,20 @@ class BakedField:
         if not far.any():
             return
         with serial_if_small(len(pf)):
-            if jac and self._all_far(pf):
-                # Every triangle is far: point charges, with their field Jacobian in closed form.
+            if jac:
+                # Point charges give the field Jacobian in closed form. Beyond every triangle's near radius
+                # they are the split sum itself; nearer (big triangles of a coarse mesh, just outside the
+                # box) the values come from the split sum and the Jacobian stays the point charges' (off by
+                # ~(size / distance)^2: a Gauss-Newton direction, not a value, and 6x cheaper than FD).
+                idx = np.flatnonzero(far)
                 t = self.obj._tri
-                phi[far], e[far], ejac[far] = _kernels.point_charge_field_jacobian(pf, t[5], t[6], t[7], t[8])
+                vals = list(_kernels.point_charge_field_jacobian(pf, t[5], t[6], t[7], t[8]))
+                near_big = ~self._far_from_all(pf)
+                if near_big.any():
+                    vals[0][near_big], vals[1][near_big] = self._outside_fields(pf[near_big])
+                phi[idx], e[idx], ejac[idx] = vals
             else:
                 phi[far], e[far] = self._outside_fields(pf)
-                if jac:
-                    ejac[far] = self._fd(lambda q: self._outside_fields(q)[1], pf)
         if need_dirs:
             with serial_if_small(len(pf)):
                 df = self._multipole_directions(pf)

@@ -1,0 +1,29 @@
+"""Grasp transfer: a demonstration encoded in the object's electrostatic spaces, re-planned for a robot.
+
+- :mod:`.encode` electric coordinates and coverage of a motion; :mod:`.correspondence` which robot point
+  takes which human point's targets; :mod:`.profiles` named weight profiles (grasp styles);
+  :mod:`.plan` the transfer itself (base placement, AICO, ruckig); :mod:`.baselines` joint-to-joint and
+  fingertip-position mappings (the paper's section II-B), the latter also the naive initialisation.
+
+The core takes a :class:`Demonstration` (times, human joints, object pose); ``capture.session`` sessions
+convert to one with ``capture.session.Session.demonstration()``.
+"""
+
+from .baselines import JOINT_MAPS, fingertip_mapping, joint_mapping
+from .correspondence import PointPair, point_pairs
+from .encode import Encoding, encode, resample
+from .plan import (
+    Demonstration,
+    TransferPlan,
+    arm_joints,
+    encode_demonstration,
+    load_plan,
+    place_base,
+    plan_transfer,
+    rigid_links,
+)
+from .profiles import PROFILES, TransferProfile, profile
+
+__all__ = ["JOINT_MAPS", "PROFILES", "Demonstration", "Encoding", "PointPair", "TransferPlan", "TransferProfile",
+           "arm_joints", "encode", "encode_demonstration", "fingertip_mapping", "joint_mapping", "load_plan",
+           "place_base", "plan_transfer", "point_pairs", "profile", "resample", "rigid_links"]

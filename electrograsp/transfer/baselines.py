@@ -1,0 +1,141 @@
+"""The two baselines of the paper's section II-B, and the naive transfer that initialises the planner.
+
+- :func:`fingertip_mapping`: the robot's fingertips follow the human's fingertip positions (the points of
+  the finger correspondence) and its grasp centre the human's, by damped least squares per time step.
+  Also the planner's initial trajectory (the "naive transfer").
+- :func:`joint_mapping`: each robot finger joint copies the human joint that plays its part
+  (:data:`JOINT_MAPS`), the sign set so that human flexion closes the robot finger (the direction that
+  brings the fingertip towards the grasp centre at home); the arm brings the grasp centre and the palm's
+  normal where the human's were.
+
+Both know nothing of the object's shape: they are what the electrostatic transfer is compared with.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..kinematics import Kinematics
+from ..kinematics.model import RobotModel
+from ._ik import track
+from .correspondence import PointPair
+from .encode import Encoding
+
+__all__ = ["JOINT_MAPS", "fingertip_mapping", "joint_mapping"]
+
+#: Weight of the grasp centre against a fingertip in the tracking [-].
+CENTRE_WEIGHT = 0.5
+#: The palm normal enters as a point this far from the grasp centre along it [m].
+NORMAL_LEVER = 0.05
+
+#: Robot hand joint -> the human joint it copies (the right human hand of robots/human_hand). Joints
+#: without a human counterpart (the SDH knuckle, the Shadow wrist and little-finger arch) keep their home.
+JOINT_MAPS: dict[str, dict[str, str]] = {
+    "schunk_sdh": {"sdh_finger1_proximal_joint": "hh_index_mcp_joint",
+                   "sdh_finger1_distal_joint": "hh_index_pip_joint",
+                   "sdh_finger2_proximal_joint": "hh_middle_mcp_joint",
+                   "sdh_finger2_distal_joint": "hh_middle_pip_joint",
+                   "sdh_thumb_proximal_joint": "hh_thumb_cmc_flex_joint",
+                   "sdh_thumb_distal_joint": "hh_thumb_mcp_joint"},
+    "shadow_hand": {"rh_FFJ4": "hh_index_mcp_abd_joint", "rh_FFJ3": "hh_index_mcp_joint",
+                    "rh_FFJ2": "hh_index_pip_joint",
+                    "rh_MFJ4": "hh_middle_mcp_abd_joint", "rh_MFJ3": "hh_middle_mcp_joint",
+                    "rh_MFJ2": "hh_middle_pip_joint", "rh_RFJ4": "hh_ring_mcp_abd_joint",
+                    "rh_RFJ3": "hh_ring_mcp_joint",
+                    "rh_RFJ2": "hh_ring_pip_joint", "rh_LFJ4": "hh_little_mcp_abd_joint",
+                    "rh_LFJ3": "hh_little_mcp_joint", "rh_LFJ2": "hh_little_pip_joint",
+                    "rh_THJ5": "hh_thumb_cmc_abd_joint", "rh_THJ4": "hh_thumb_cmc_flex_joint",
+                    "rh_THJ2": "hh_thumb_mcp_joint", "rh_THJ1": "hh_thumb_ip_joint"},
+    "kcl_metamorphic": {"mh_index_mcp_joint": "hh_index_mcp_joint", "mh_index_pip_joint": "hh_index_pip_joint",
+                        "mh_middle_mcp_joint": "hh_middle_mcp_joint", "mh_middle_pip_joint": "hh_middle_pip_joint",
+                        "mh_ring_mcp_joint": "hh_ring_mcp_joint", "mh_ring_pip_joint": "hh_ring_pip_joint",
+                        "mh_little_mcp_joint": "hh_little_mcp_joint", "mh_little_pip_joint": "hh_little_pip_joint",
+                        "mh_thumb_cmc_joint": "hh_thumb_cmc_abd_joint", "mh_thumb_mcp_joint": "hh_thumb_mcp_joint",
+                        "mh_thumb_ip_joint": "hh_thumb_ip_joint"},
+}
+
+
+def _hand_map(robot: RobotModel) -> dict[str, str]:
+    maps: dict[str, str] = {}
+    for joints in JOINT_MAPS.values():
+        maps.update({r: h for r, h in joints.items() if r in robot.actuated})
+    if not maps:
+        raise InvalidInputError(f"no joint map for the hand of {robot.name}; known hands: {sorted(JOINT_MAPS)}")
+    return maps
+
+
+def _grasp_centre(robot: RobotModel) -> tuple[int, np.ndarray]:
+    gc = robot.config.get("grasp_center")
+    if not gc:
+        raise InvalidInputError(f"{robot.name} has no grasp_center in its robot.yaml")
+    return robot.link_index(gc["link"]), np.asarray(gc["offset"], dtype=float)
+
+
+def fingertip_mapping(human: Encoding, pairs: tuple[PointPair, ...], robot: RobotModel, base_pose: np.ndarray,
+                      q0: np.ndarray | None = None) -> np.ndarray:
+    """Joints (S, n): the robot's points of ``pairs`` at the human's positions, per time slice of ``human``."""
+    kin = Kinematics(robot)
+    gl, go = _grasp_centre(robot)
+    links = np.array([kin.point_links[robot.point_index(p.robot)] for p in pairs] + [gl])
+    offsets = np.vstack([kin.point_offsets[robot.point_index(p.robot)] for p in pairs] + [go])
+    idx = [human.point_names.index(p.human) for p in pairs]
+    targets = np.concatenate([human.points[:, idx], human.grasp_centre[:, None]], axis=1)
+    weights = np.r_[np.ones(len(pairs)), CENTRE_WEIGHT]
+    return track(robot, kin, links, offsets, targets, weights, robot.home if q0 is None else q0, base_pose=base_pose)
+
+
+def closing_signs(robot: RobotModel, joints: list[str]) -> np.ndarray:
+    """+1 where increasing the joint brings its finger's tip towards the grasp centre at home, else -1."""
+    kin = Kinematics(robot)
+    gl, go = _grasp_centre(robot)
+    centre = kin.attached(robot.home, [gl], [go], jacobian=False)[0][0, 0]
+    tips = [p for p in robot.points if p.role.endswith("_tip")]
+    pos, jac = kin.attached(robot.home, kin.point_links[[robot.point_index(p.name) for p in tips]],
+                            kin.point_offsets[[robot.point_index(p.name) for p in tips]])
+    signs = np.ones(len(joints))
+    for k, name in enumerate(joints):
+        j = robot.actuated.index(name)
+        moving = np.abs(jac[0, :, :, j]).sum(axis=1) > 1e-9
+        if not moving.any():
+            continue
+        d = pos[0][moving] - centre
+        rate = np.einsum("pi,pi->p", d, jac[0][moving][:, :, j]).sum()  # d/dq of sum |tip - centre|^2 / 2
+        signs[k] = -1.0 if rate > 0 else 1.0
+    return signs
+
+
+def joint_mapping(human: Encoding, human_q: np.ndarray, human_model: RobotModel, robot: RobotModel,
+                  base_pose: np.ndarray, q0: np.ndarray | None = None) -> np.ndarray:
+    """Joints (S, n): hand joints copied from ``human_q (S, 26)`` (:data:`JOINT_MAPS`), the arm tracking the
+    human's grasp centre and palm normal."""
+    hmap = _hand_map(robot)
+    rj = list(hmap)
+    signs = closing_signs(robot, rj)
+    hsigns = closing_signs(human_model, list(hmap.values()))
+    fixed = np.full((len(human_q), robot.dof), np.nan)
+    for k, name in enumerate(rj):
+        j = robot.actuated.index(name)
+        h = human_model.actuated.index(hmap[name])
+        value = robot.home[j] + signs[k] * hsigns[k] * (human_q[:, h] - human_model.home[h])
+        fixed[:, j] = np.clip(value, robot.lower[j], robot.upper[j])
+    for j, name in enumerate(robot.actuated):  # unmapped hand joints keep their home
+        if name not in hmap and not name.startswith("lwr4_"):
+            fixed[:, j] = robot.home[j]
+    kin = Kinematics(robot)
+    gl, go = _grasp_centre(robot)
+    palm = robot.point_index("palm_center")
+    pl, po = kin.point_links[palm], kin.point_offsets[palm]
+    # The palm normal as a second point: from the palm centre through the grasp centre, a lever further.
+    gc_h = human.grasp_centre
+    pc_h = human.points[:, human.point_names.index("palm_center")]
+    n_h = gc_h - pc_h
+    n_h /= np.linalg.norm(n_h, axis=1, keepdims=True)
+    links = np.array([gl, pl])
+    offsets = np.vstack([go, po])
+    # Robot: the palm centre sits |gc - pc| behind its grasp centre; place it behind the human's centre.
+    c_r = kin.attached(robot.home, [gl, pl], [go, po], jacobian=False)[0][0]
+    depth = float(np.linalg.norm(c_r[0] - c_r[1]))
+    targets = np.stack([gc_h, gc_h - depth * n_h], axis=1)
+    return track(robot, kin, links, offsets, targets, np.array([1.0, 1.0]), robot.home if q0 is None else q0,
+                 base_pose=base_pose, fixed=fixed)

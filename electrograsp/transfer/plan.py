@@ -1,0 +1,293 @@
+"""Transfer a demonstration onto a robot: targets in the object's electrostatic spaces, AICO, ruckig.
+
+1. The demonstration (human joints over time, the object's pose) is resampled to T + 1 slices and
+   encoded (:mod:`.encode`): electric coordinates of the interaction points and the proxy's coverage.
+2. The robot's base is placed (:func:`place_base`) so that its home grasp centre starts where the human's
+   did, its base on the table plane, facing the object along the human's approach.
+3. The robot's points take the targets of their human partners (:mod:`.correspondence`); weights from a
+   :class:`~.profiles.TransferProfile`; the naive transfer (fingertips at the human's fingertip positions,
+   :func:`~.baselines.fingertip_mapping`) initialises AICO.
+4. The plan is time-parametrised by ruckig within the robot's limits.
+
+Onto another object: the same encoding (the coordinates, not the positions) is planned in the other
+object's field, unchanged: that is what makes the transfer object-independent.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import logging
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import trimesh
+
+from .. import robots
+from .._cache import atomic_write_bytes
+from ..errors import InvalidInputError
+from ..kinematics import Kinematics, obstacle_from_mesh
+from ..kinematics.collision import Obstacle
+from ..kinematics.model import RobotModel
+from ..planning import Aico, AicoParams, Limits, Task, smooth
+from ..planning.force_closure import ForceClosureMap
+from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
+from .baselines import fingertip_mapping
+from .correspondence import PointPair, point_pairs
+from .encode import Encoding, encode, resample
+from .profiles import TransferProfile
+
+__all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration", "load_plan", "place_base",
+           "plan_transfer", "rigid_links"]
+
+log = logging.getLogger(__name__)
+
+#: Speed margin of the smoothed plan: this fraction of the rated velocity, acceleration and jerk.
+SMOOTH_SPEED = 0.5
+#: Sampling period of the smoothed plan [s] (the FRI cycle; the hands are sampled from it).
+SMOOTH_CYCLE = 0.001
+#: Knots of the smoothed plan (AICO slices kept, evenly spaced, the last always).
+SMOOTH_KNOTS = 20
+#: The base never comes closer than this to the object's axis, horizontally [m].
+MIN_BASE_DISTANCE = 0.35
+
+
+@dataclass(frozen=True)
+class Demonstration:
+    """A captured human motion, as the core needs it: ``t (F,)`` [s]; ``q (F, n)`` joints of ``hand``
+    (``human_hand`` at ``hand_length`` [m]) in the world frame; the object at ``world_from_object (4, 4)``;
+    the table top at world z = ``table_z`` [m]."""
+
+    t: np.ndarray
+    q: np.ndarray
+    hand_length: float
+    world_from_object: np.ndarray
+    object_name: str = "object"
+    hand: str = "human_hand"
+    table_z: float = 0.0
+
+    def model(self) -> RobotModel:
+        return robots.load(self.hand, hand_length=self.hand_length)
+
+    def object_from_world(self) -> np.ndarray:
+        return np.linalg.inv(self.world_from_object)
+
+
+def encode_demonstration(demo: Demonstration, field_, steps: int) -> tuple[Encoding, np.ndarray]:
+    """The demonstration resampled to ``steps`` slices and encoded in ``field_``; returns (encoding, q)."""
+    ts, qs = resample(demo.t, demo.q, steps)
+    return encode(field_, demo.model(), qs, ts, object_from_base=demo.object_from_world()), qs
+
+
+def arm_joints(model: RobotModel) -> np.ndarray:
+    """Indices of the arm's actuated joints (the LWR4's, ``lwr4_*``) of a composed robot."""
+    return np.array([j for j, name in enumerate(model.actuated) if name.startswith("lwr4_")], dtype=int)
+
+
+def rigid_links(model: RobotModel) -> list[str]:
+    """Links no hand joint moves: the arm and the palm (collision with the object applies to them)."""
+    kin = Kinematics(model)
+    arm = {model.actuated[j] for j in arm_joints(model)}
+    hand_cols = [j for j, name in enumerate(model.joint_names) if name not in arm]
+    moved = kin.ancestors[:, hand_cols].any(axis=1) if hand_cols else np.zeros(len(model.link_names), bool)
+    return [name for name, m in zip(model.link_names, moved, strict=True) if not m]
+
+
+def _rot_z(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def place_base(robot: RobotModel, human: Encoding, table_height: float) -> np.ndarray:
+    """``object_from_base (4, 4)``: yaw about z so the home grasp centre lies towards the object from the base
+    along the human's approach, the base on the table plane (object-frame z = ``table_height``), and the
+    home grasp centre over the human's start (horizontally)."""
+    kin = Kinematics(robot)
+    gc = robot.config["grasp_center"]
+    c = kin.attached(robot.home, [robot.link_index(gc["link"])], [gc["offset"]], jacobian=False)[0][0, 0]
+    start, end = human.grasp_centre[0], human.grasp_centre[-1]
+    d = (start - end)[:2]
+    if np.linalg.norm(d) < 1e-6:
+        d = start[:2]
+    d = d / max(np.linalg.norm(d), 1e-12)
+    e = c[:2] / max(np.linalg.norm(c[:2]), 1e-12)
+    # R(yaw) e = -d: the base sits behind the hand, on the far side from the object.
+    yaw = np.arctan2(-d[1], -d[0]) - np.arctan2(e[1], e[0])
+    rot = _rot_z(yaw)
+    base = np.eye(4)
+    base[:3, :3] = rot
+    xy = start[:2] - (rot @ c)[:2]
+    if np.linalg.norm(xy) < MIN_BASE_DISTANCE:
+        xy = xy / max(np.linalg.norm(xy), 1e-12) * MIN_BASE_DISTANCE
+    base[:3, 3] = [xy[0], xy[1], table_height]
+    return base
+
+
+def _schedule(profile: TransferProfile, steps: int) -> np.ndarray:
+    s = np.linspace(0.0, 1.0, steps)
+    return profile.floor + (1.0 - profile.floor) * s**profile.ramp
+
+
+@dataclass(frozen=True)
+class TransferPlan:
+    """A planned transfer: ``q (T+1, n)`` [rad] at the demonstration's resampled times ``t (T+1,)`` [s]; the
+    naive transfer ``init``; ``object_from_base (4, 4)``; the human's and the plan's encodings (the
+    robot's points of ``pairs``); AICO's summary; the smoothed trajectory (``smooth_t``, ``smooth_q``)."""
+
+    robot: str
+    profile: str
+    object_name: str
+    t: np.ndarray
+    q: np.ndarray
+    init: np.ndarray
+    object_from_base: np.ndarray
+    pairs: tuple[PointPair, ...]
+    human: Encoding
+    planned: Encoding
+    aico: dict
+    smooth_t: np.ndarray | None = None
+    smooth_q: np.ndarray | None = None
+    info: dict = field(default_factory=dict)
+
+    def uv_error(self, which: str = "planned") -> np.ndarray:
+        """Angular distance [rad] between the far directions of each robot point and its human partner,
+        per slice (S, P): the (u, v) error without the poles' distortion."""
+        enc = self.planned if which == "planned" else which
+        h = self.human.select([p.human for p in self.pairs]).uvp
+        return _angle(enc.uvp, h)
+
+    def summary(self) -> dict:
+        err = self.uv_error()
+        h = self.human.select([p.human for p in self.pairs])
+        return {"robot": self.robot, "profile": self.profile, "object": self.object_name,
+                "pairs": [f"{p.human}->{p.robot}" for p in self.pairs],
+                "final_uv_error_rad": err[-1].tolist(), "final_uv_error_median_rad": float(np.median(err[-1])),
+                "final_potential_error_V": (self.planned.uvp[-1, :, 2] - h.uvp[-1, :, 2]).tolist(),
+                "final_coverage": float(self.planned.coverage[-1]), "human_final_coverage": float(h.coverage[-1]),
+                "duration_s": float(self.smooth_t[-1]) if self.smooth_t is not None else None,
+                "aico": self.aico}
+
+    def save(self, path) -> None:
+        """Write the plan as one ``.npz`` (atomic)."""
+        arrays = {"t": self.t, "q": self.q, "init": self.init, "object_from_base": self.object_from_base,
+                  "human_uvp": self.human.uvp, "human_points": self.human.points,
+                  "human_coverage": self.human.coverage, "human_centre": self.human.grasp_centre,
+                  "human_flagged": self.human.flagged, "planned_uvp": self.planned.uvp,
+                  "planned_points": self.planned.points, "planned_coverage": self.planned.coverage,
+                  "planned_centre": self.planned.grasp_centre, "planned_flagged": self.planned.flagged}
+        if self.smooth_t is not None:
+            arrays["smooth_t"], arrays["smooth_q"] = self.smooth_t, self.smooth_q
+        meta = {"robot": self.robot, "profile": self.profile, "object": self.object_name,
+                "pairs": [asdict(p) for p in self.pairs], "human_points": list(self.human.point_names),
+                "planned_points": list(self.planned.point_names), "aico": self.aico, "info": self.info}
+        arrays["meta"] = np.frombuffer(json.dumps(meta, default=float).encode(), dtype=np.uint8)
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **arrays)
+        atomic_write_bytes(path, buf.getvalue())
+
+
+def load_plan(path) -> TransferPlan:
+    """Read a plan written by :meth:`TransferPlan.save`."""
+    try:
+        with np.load(path) as z:
+            a = {k: z[k] for k in z.files}
+        meta = json.loads(a.pop("meta").tobytes().decode())
+    except (OSError, ValueError, KeyError) as exc:
+        raise InvalidInputError(f"{path} is not a transfer plan (.npz written by electrograsp transfer): "
+                                f"{exc}") from exc
+    human = Encoding(a["t"], tuple(meta["human_points"]), a["human_uvp"], a["human_points"], a["human_coverage"],
+                     a["human_centre"], a["human_flagged"])
+    planned = Encoding(a["t"], tuple(meta["planned_points"]), a["planned_uvp"], a["planned_points"],
+                       a["planned_coverage"], a["planned_centre"], a["planned_flagged"])
+    return TransferPlan(meta["robot"], meta["profile"], meta["object"], a["t"], a["q"], a["init"],
+                        a["object_from_base"], tuple(PointPair(**p) for p in meta["pairs"]), human, planned,
+                        meta["aico"], a.get("smooth_t"), a.get("smooth_q"), meta.get("info", {}))
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    def unit(uvp):
+        u, v = uvp[..., 0], uvp[..., 1]
+        return np.stack([np.cos(v) * np.cos(u), np.cos(v) * np.sin(u), np.sin(v)], axis=-1)
+
+    return np.arccos(np.clip(np.einsum("...i,...i->...", unit(a), unit(b)), -1.0, 1.0))
+
+
+def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
+                  profile: TransferProfile = TransferProfile(),  # noqa: B008 - frozen
+                  *, object_mesh: trimesh.Trimesh | None = None, obstacles: list[trimesh.Trimesh] = (),
+                  object_from_base: np.ndarray | None = None, human: Encoding | None = None,
+                  smooth_plan: bool = True) -> TransferPlan:
+    """Plan ``demo`` for ``robot`` in ``field_`` (a baked field of the target object, object frame).
+
+    ``object_mesh`` the target object (for collision; default the field's mesh); ``obstacles`` meshes in the
+    object frame; ``object_from_base`` the robot's base (default :func:`place_base`); ``human`` a ready
+    encoding (to transfer one demonstration onto another object: encode once in the demonstrated object's
+    field, plan in the new one's).
+    """
+    t0 = time.perf_counter()
+    model = robots.load(robot) if isinstance(robot, str) else robot
+    steps = profile.T + 1
+    if human is None:
+        human, _ = encode_demonstration(demo, field_, steps)
+    elif len(human.t) != steps:
+        raise InvalidInputError(f"the given encoding has {len(human.t)} slices, the profile plans {steps}")
+    pairs = point_pairs(demo.model(), model, profile.kinds)
+    table = (demo.object_from_world() @ np.array([0.0, 0.0, demo.table_z, 1.0]))[2]
+    base = place_base(model, human, table) if object_from_base is None else np.asarray(object_from_base, float)
+    init = fingertip_mapping(human, pairs, model, base)
+    kin = Kinematics(model)
+    robot_points = [p.robot for p in pairs]
+    target = human.select([p.human for p in pairs])
+    w = _schedule(profile, steps)
+    tasks = [Task(PotentialMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=profile.potential * w,
+                  target=target.uvp[:, :, 2], name="potential")]
+    uv_rho = profile.uv * (np.eye(1, steps, steps - 1)[0] if profile.uv_final_only else w)
+    tasks.append(Task(CoordinateMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=uv_rho,
+                      target=target.uvp[:, :, :2].reshape(steps, -1), name="uv"))
+    if profile.coverage > 0 and len(model.proxy):
+        parts = None
+        if profile.coverage_parts is not None:
+            present = set(model.proxy.part)
+            parts = {k: v for k, v in profile.coverage_parts.items() if k in present}
+        cov = CoverageMap(model, field_, weights=parts, kinematics=kin, base_pose=base)
+        tasks.append(Task(cov, rho=profile.coverage * w, target=(profile.coverage_scale * target.coverage)[:, None],
+                          name="coverage"))
+    inv = np.linalg.inv(base)
+    mesh = object_mesh if object_mesh is not None else field_.obj.mesh if hasattr(field_, "obj") else field_.mesh
+
+    def local(m: trimesh.Trimesh) -> Obstacle:
+        return obstacle_from_mesh(m, inv)
+
+    if profile.collision > 0:
+        obj = CollisionMap(model, [local(mesh)], safe_distance=profile.safe_distance, links=rigid_links(model))
+        tasks.append(Task(obj, rho=profile.collision, target=np.zeros(obj.dim), name="collision_object"))
+        if obstacles:
+            obs = CollisionMap(model, [local(m) for m in obstacles], safe_distance=profile.safe_distance)
+            tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
+    if profile.force_closure > 0:
+        fc = ForceClosureMap(model, field_, robot_points, mu=profile.mu, kinematics=kin, base_pose=base)
+        tasks.append(Task(fc, rho=profile.force_closure, target=np.array([profile.force_closure_target]),
+                          final_only=True, name="force_closure"))
+    tasks.append(Task(JointLimitMap(model), rho=profile.limits, target=np.zeros(model.dof), name="limits"))
+    params = AicoParams(T=profile.T, max_iterations=profile.max_iterations)
+    res = Aico(params, init[0], W=np.eye(model.dof) * profile.prior, tasks=tasks, init=init).solve()
+    q = np.clip(res.q, model.lower, model.upper)
+    planned = encode(field_, model, q, human.t, object_from_base=base, points=robot_points)
+    aico = {"cost_start": float(res.cost_history[0]), "cost": float(res.cost), "iterations": int(res.iterations),
+            "stop_reason": res.stop_reason, "seconds": float(res.seconds),
+            "task_costs_final": {k: float(v[-1]) for k, v in res.task_costs.items()}}
+    st = sq = None
+    if smooth_plan:
+        # ruckig through every AICO slice stops at each small reversal of a joint; a knot every few slices
+        # keeps the path (the slices are a few mm apart) and lets it flow.
+        stride = max(1, profile.T // SMOOTH_KNOTS)
+        keep = np.unique(np.r_[np.arange(0, steps, stride), steps - 1])
+        traj = smooth(q[keep], Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE)
+        st, sq = np.asarray(traj.t), np.asarray(traj.q)
+    info = {"planning_s": time.perf_counter() - t0, "profile": asdict(profile)}
+    log.info("transfer %s -> %s (%s): %d sweeps (%s), final uv error median %.3f rad", demo.object_name, model.name,
+             profile.name, res.iterations, res.stop_reason,
+             float(np.median(_angle(planned.uvp[-1], target.uvp[-1]))))
+    return TransferPlan(model.name, profile.name, demo.object_name, human.t, q, init, base, pairs, human, planned,
+                        aico, st, sq, info)
