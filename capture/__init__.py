@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-_SUBMODULES = ("fusion", "hand", "ingest", "kinect", "polhemus", "session", "synth")
+_SUBMODULES = ("depth_render", "fusion", "hand", "ingest", "kinect", "pointcloud", "polhemus", "session", "synth")
 
 __all__ = list(_SUBMODULES)
 
