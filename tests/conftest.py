@@ -86,3 +86,22 @@ def big_sphere_radius() -> float:
 def rng() -> np.random.Generator:
     """A seeded generator: every random test input is reproducible."""
     return np.random.default_rng(20240611)
+
+
+#: The synthetic capture shared by the capture and transfer tests: short, markers only.
+SYNTH_GRASP = "sphere_three_finger"
+
+
+@pytest.fixture(scope="session")
+def sphere_capture(tmp_path_factory):
+    """(capture folder, ingested session) of a short synthetic three-finger grasp of the sphere."""
+    from capture.ingest import ingest
+    from capture.synth import SynthParams, synth_capture
+    from electrograsp.objects import named
+
+    params = SynthParams(grasp=SYNTH_GRASP, reach_s=0.5, hold_s=0.1, seed=3)
+    folder = synth_capture(tmp_path_factory.mktemp("synth"), params, depth=False)
+    truth = np.load(folder / "truth.npz")
+    mesh = named("sphere")
+    mesh.apply_transform(truth["world_from_object"])
+    return folder, params, ingest(folder / "liberty.bin", None, object_mesh=mesh, object_name="sphere")

@@ -9,26 +9,24 @@ import pytest
 
 from capture import session as session_mod
 from capture.hand import HandFit
-from capture.ingest import ingest, load_calibration
+from capture.ingest import load_calibration
 from capture.polhemus import read_liberty
 from capture.session import Session, SessionError, load_session, save_session
-from capture.synth import SynthParams, synth_capture
-from electrograsp.objects import named
-
-PARAMS = SynthParams(grasp="sphere_three_finger", reach_s=0.5, hold_s=0.1, seed=3)
 
 
 @pytest.fixture(scope="module")
-def capture_dir(tmp_path_factory):
-    return synth_capture(tmp_path_factory.mktemp("synth"), PARAMS, depth=False)
+def capture_dir(sphere_capture):
+    return sphere_capture[0]
 
 
 @pytest.fixture(scope="module")
-def session(capture_dir):
-    truth = np.load(capture_dir / "truth.npz")
-    mesh = named("sphere")
-    mesh.apply_transform(truth["world_from_object"])
-    return ingest(capture_dir / "liberty.bin", None, object_mesh=mesh, object_name="sphere")
+def params(sphere_capture):
+    return sphere_capture[1]
+
+
+@pytest.fixture(scope="module")
+def session(sphere_capture):
+    return sphere_capture[2]
 
 
 def test_synthetic_log_is_a_real_format_liberty_log_with_the_scripted_frames(capture_dir):
@@ -40,11 +38,11 @@ def test_synthetic_log_is_a_real_format_liberty_log_with_the_scripted_frames(cap
         assert np.array_equal(log[station].valid, truth["valid"][:, m])
 
 
-def test_calibration_from_the_stylus_points_recovers_the_transmitter_pose(capture_dir):
+def test_calibration_from_the_stylus_points_recovers_the_transmitter_pose(capture_dir, params):
     truth = np.load(capture_dir / "truth.npz")
     cal = load_calibration(capture_dir / "calibration.json")
     assert np.abs(cal.world_from_tracker - truth["world_from_tracker"]).max() < 5e-3
-    assert cal.rms < 3 * PARAMS.calibration_noise_m
+    assert cal.rms < 3 * params.calibration_noise_m
 
 
 def test_ingested_hand_matches_the_script(session, capture_dir):

@@ -38,7 +38,7 @@ class TransferProfile:
     force_closure_target: float = 0.05  # smooth quality asked for
     mu: float = 0.5  # friction of the force-closure task
     limits: float = 1e4  # rho of the joint-limit hinge
-    prior: float = 5e3  # W = prior x I (kinematic AICO): smoothness of the motion against the targets
+    prior: float = 1e3  # W = prior x I (kinematic AICO): smoothness of the motion against the targets
     max_iterations: int = 60  # AICO sweeps at most
     extra: dict = field(default_factory=dict)  # free-form notes kept with results
 

@@ -1,0 +1,125 @@
+"""Grasp transfer: correspondence, encoding, base placement, and a short transfer end to end."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from electrograsp import robots
+from electrograsp.electrostatics import BakeParams, charge
+from electrograsp.errors import InvalidInputError
+from electrograsp.kinematics import Kinematics
+from electrograsp.objects import named
+from electrograsp.transfer import (
+    encode,
+    encode_demonstration,
+    fingertip_mapping,
+    joint_mapping,
+    load_plan,
+    place_base,
+    plan_transfer,
+    point_pairs,
+    profile,
+)
+from electrograsp.transfer.plan import _angle
+
+T = 30  # AICO steps of the test transfers (the demos use 100)
+
+
+@pytest.fixture(scope="module")
+def demo(sphere_capture):
+    return sphere_capture[2].demonstration()
+
+
+@pytest.fixture(scope="module")
+def sphere_field(tmp_path_factory):
+    """The sphere's field, baked with a box big enough for the whole reach (margin 2 x its size)."""
+    cache = tmp_path_factory.mktemp("cache")
+    return charge(named("sphere"), cache=cache).bake(params=BakeParams(resolution=32, margin=2.0), cache=cache)
+
+
+def test_finger_correspondence_follows_each_robots_finger_map():
+    human = robots.load("human_hand")
+    sdh = {(p.human, p.robot) for p in point_pairs(human, robots.load("lwr4_sdh"))}
+    assert sdh == {("thumb_tip", "thumb_tip"), ("index_tip", "finger1_tip"), ("middle_tip", "finger2_tip")}
+    shadow = point_pairs(human, robots.load("lwr4_shadow"), kinds=("tip", "pip"))
+    assert {p.robot for p in shadow} >= {"index_tip", "little_tip", "thumb_tip", "index_pip"}
+    assert all(p.human.split("_")[0] == p.robot.split("_")[0] for p in shadow)  # identity finger map
+    with pytest.raises(InvalidInputError, match="no interaction points"):
+        point_pairs(human, robots.load("lwr4_sdh"), kinds=("knuckle",))
+
+
+def test_encoding_is_the_fields_coordinates_at_the_hands_points(demo, sphere_field):
+    enc, q = encode_demonstration(demo, sphere_field, 11)
+    model = demo.model()
+    pts = Kinematics(model).points(q) @ demo.object_from_world()[:3, :3].T + demo.object_from_world()[:3, 3]
+    assert np.allclose(enc.points, pts)
+    assert np.allclose(enc.uvp.reshape(-1, 3), sphere_field.coordinates(pts.reshape(-1, 3)))
+    # On a sphere the field lines are radial: (u, v) is the direction of the point from the centre.
+    d = enc.points / np.linalg.norm(enc.points, axis=-1, keepdims=True)
+    assert np.abs(np.sin(enc.uvp[..., 1]) - d[..., 2]).max() < 1e-2
+    # phi = R / r outside a charged sphere at 1 V
+    r = np.linalg.norm(enc.points, axis=-1)
+    outside = r > 0.045
+    assert np.abs(enc.uvp[..., 2][outside] - 0.04 / r[outside]).max() < 2e-2
+
+
+def test_base_is_placed_on_the_table_behind_the_hands_start(demo, sphere_field):
+    enc, _ = encode_demonstration(demo, sphere_field, 11)
+    model = robots.load("lwr4_sdh")
+    table = (demo.object_from_world() @ np.array([0, 0, 0, 1.0]))[2]
+    base = place_base(model, enc, table)
+    assert np.isclose(base[2, 3], table) and np.allclose(base[:3, :3] @ base[:3, :3].T, np.eye(3))
+    gc = model.config["grasp_center"]
+    c = Kinematics(model).attached(model.home, [model.link_index(gc["link"])], [gc["offset"]], jacobian=False)[0][0, 0]
+    c_obj = base[:3, :3] @ c + base[:3, 3]
+    if np.linalg.norm(base[:2, 3]) > 0.35 + 1e-9:  # not pushed out by the minimum distance
+        assert np.allclose(c_obj[:2], enc.grasp_centre[0, :2], atol=1e-9)
+
+
+def test_a_short_transfer_reaches_the_human_coordinates_and_round_trips(demo, sphere_field, tmp_path):
+    prof = profile("three_finger", T=T, max_iterations=25)
+    plan = plan_transfer(demo, "lwr4_sdh", sphere_field, prof)
+    model = robots.load("lwr4_sdh")
+    assert plan.q.shape == (T + 1, model.dof) and np.isfinite(plan.q).all()
+    assert (plan.q >= model.lower - 1e-9).all() and (plan.q <= model.upper + 1e-9).all()
+    # The plan's own encoding is the field's at its points (the reported error is what it looks like).
+    planned = encode(sphere_field, model, plan.q, plan.t, object_from_base=plan.object_from_base,
+                     points=[p.robot for p in plan.pairs])
+    assert np.allclose(planned.uvp, plan.planned.uvp)
+    h = plan.human.select([p.human for p in plan.pairs]).uvp
+    err = _angle(planned.uvp[-1], h[-1])
+    assert np.allclose(err, plan.uv_error()[-1]) and np.median(err) < 0.12
+    assert plan.aico["cost"] < plan.aico["cost_start"]
+    # The smoothed plan starts and ends at the plan's ends, at rest, within the joint limits.
+    assert np.allclose(plan.smooth_q[0], plan.q[0], atol=1e-6) and np.allclose(plan.smooth_q[-1], plan.q[-1], atol=1e-6)
+    path = tmp_path / "plan.npz"
+    plan.save(path)
+    back = load_plan(path)
+    assert np.array_equal(back.q, plan.q) and back.pairs == plan.pairs and back.summary() == plan.summary()
+
+
+def test_the_same_encoding_plans_onto_another_object_without_retuning(demo, sphere_field, tmp_path_factory):
+    """Sphere demonstration -> soda can: the coordinates, not the positions, are the targets."""
+    prof = profile("paper", T=T, max_iterations=15)
+    human, _ = encode_demonstration(demo, sphere_field, T + 1)
+    cache = tmp_path_factory.mktemp("can")
+    can = charge(named("soda_can"), cache=cache).bake(params=BakeParams(resolution=32, margin=2.0), cache=cache)
+    plan = plan_transfer(demo, "lwr4_sdh", can, prof, human=human)
+    assert plan.object_name == "sphere" and np.isfinite(plan.q).all()
+    assert np.array_equal(plan.human.uvp, human.uvp)
+    assert np.median(plan.uv_error()[-1]) < 0.3
+
+
+def test_baselines_track_what_they_map(demo, sphere_field):
+    enc, qh = encode_demonstration(demo, sphere_field, 11)
+    model = robots.load("lwr4_sdh")
+    table = (demo.object_from_world() @ np.array([0, 0, 0, 1.0]))[2]
+    base = place_base(model, enc, table)
+    pairs = point_pairs(demo.model(), model)
+    q = fingertip_mapping(enc, pairs, model, base)
+    pts = encode(sphere_field, model, q, enc.t, object_from_base=base, points=[p.robot for p in pairs]).points
+    target = enc.select([p.human for p in pairs]).points
+    assert np.median(np.linalg.norm(pts - target, axis=-1)) < 0.03  # within the hands' size difference
+    qj = joint_mapping(enc, qh, demo.model(), model, base)
+    assert qj.shape == (11, model.dof) and np.isfinite(qj).all()
