@@ -1,5 +1,31 @@
 """Headless PyBullet worlds for verifying grasps."""
 
 from .bullet import LoadedRobot, bullet_client, capture_native_output, gear_ratio, load_robot
+from .verify import (
+    Camera,
+    CollisionReport,
+    Contact,
+    Obstacle,
+    VerifyParams,
+    VerifyResult,
+    closing_directions,
+    hand_joint_indices,
+    verify_grasp,
+)
 
-__all__ = ["LoadedRobot", "bullet_client", "capture_native_output", "gear_ratio", "load_robot"]
+__all__ = [
+    "Camera",
+    "CollisionReport",
+    "Contact",
+    "LoadedRobot",
+    "Obstacle",
+    "VerifyParams",
+    "VerifyResult",
+    "bullet_client",
+    "capture_native_output",
+    "closing_directions",
+    "gear_ratio",
+    "hand_joint_indices",
+    "load_robot",
+    "verify_grasp",
+]

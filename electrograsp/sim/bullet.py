@@ -17,6 +17,7 @@ import pybullet as pb
 from pybullet_utils.bullet_client import BulletClient
 
 from ..kinematics.model import RobotModel
+from ._quiet import flush_native_stdio
 
 __all__ = ["LoadedRobot", "bullet_client", "capture_native_output", "gear_ratio", "load_robot"]
 
@@ -55,6 +56,7 @@ def capture_native_output() -> Iterator[list[str]]:
             os.dup2(tmp.fileno(), 2)
             yield out
         finally:
+            flush_native_stdio()
             os.dup2(saved[0], 1)
             os.dup2(saved[1], 2)
             os.close(saved[0])
