@@ -31,19 +31,22 @@ def import_pybullet_quietly():
     with contextlib.suppress(AttributeError, ValueError, OSError):
         sys.stdout.flush()
     try:
-        saved = os.dup(1)
-    except OSError:  # no stdout descriptor at all: nothing to protect
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:  # no stdout or stderr descriptor at all: nothing to protect
         import pybullet
 
         return pybullet
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
         import pybullet
 
         flush_native_stdio()
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        os.close(saved[0])
+        os.close(saved[1])
         os.close(devnull)
     return pybullet

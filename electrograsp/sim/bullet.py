@@ -33,7 +33,8 @@ GEAR_ERP = 0.5
 @contextlib.contextmanager
 def bullet_client(*, gravity: float = -9.81, timestep: float = DEFAULT_TIMESTEP) -> Iterator[BulletClient]:
     """A headless PyBullet client (DIRECT) with gravity set [m/s^2]; disconnected on every path."""
-    client = BulletClient(connection_mode=pb.DIRECT)
+    with capture_native_output():  # pybullet prints its build banner at every connect
+        client = BulletClient(connection_mode=pb.DIRECT)
     try:
         client.setGravity(0.0, 0.0, gravity)
         client.setTimeStep(timestep)
