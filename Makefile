@@ -9,7 +9,7 @@ export NUMBA_CACHE_DIR ?= $(CURDIR)/.cache/numba
 export ELECTROGRASP_CACHE ?= $(CURDIR)/.cache/electrograsp
 export MPLBACKEND = Agg
 
-.PHONY: help install test demo bench benchquick lint clean
+.PHONY: help install test demo bench benchquick lint data clean
 
 help:  ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-8s %s\n", $$1, $$2}'
@@ -34,6 +34,9 @@ bench: $(STAMP)  ## run the benchmarks (with bempp-cl and pinocchio as peers); J
 
 benchquick: $(STAMP)  ## benchmark smoke run (about 30 s, no peers); JSON results in out/bench-quick/
 	$(PY) bench/run.py --quick -o out/bench-quick
+
+data: $(STAMP)  ## regenerate the bundled sample captures and sessions in eg/data/
+	$(PY) eg/data/regenerate.py
 
 lint: $(STAMP)  ## ruff over the whole tree
 	$(VENV)/bin/ruff check .
