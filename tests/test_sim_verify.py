@@ -1,0 +1,390 @@
+"""Headless grasp verification (electrograsp.sim.verify): good grasps hold, bad ones fail, for physical reasons.
+
+Scenes: the bare Schunk SDH pointing down over a standing cylinder (three fingers 120 deg apart, knuckle
+pi/3), and the LWR4 + SDH reaching the same cylinder through IK. Simulated durations are shortened
+(``FAST``); the protocol is the same as the defaults'.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import cv2
+import numpy as np
+import pytest
+import trimesh
+
+from electrograsp import robots
+from electrograsp.errors import ConfigError, InvalidInputError
+from electrograsp.grasp import epsilon
+from electrograsp.kinematics import Kinematics
+from electrograsp.objects import spray_bottle
+from electrograsp.sim import (
+    Obstacle,
+    VerifyParams,
+    _scene,
+    bullet_client,
+    capture_native_output,
+    closing_directions,
+    hand_joint_indices,
+    verify_grasp,
+)
+
+#: The test cylinder [m]: 44 mm across (the SDH's finger pads stand 25 mm from its axis), 16 cm tall.
+CYL_R, CYL_H = 0.022, 0.16
+#: Gap between the cylinder's top and the SDH palm face [m]; the palm face is 0.0745 m above the mount.
+PALM_GAP, SDH_PALM_FACE = 0.015, 0.0745
+#: SDH flexion joints in `model.actuated` order (proximal, distal of finger1, finger2, thumb).
+SDH_PROXIMAL, SDH_DISTAL = [1, 3, 5], [2, 4, 6]
+#: Shortened protocol: 0.1 m lift at 0.2 m/s, one shake period.
+FAST = VerifyParams(settle_s=0.1, close_s=1.0, lift_height=0.1, lift_speed=0.2, hold_s=0.25, shake_s=0.5,
+                    final_s=0.1)
+#: Tolerance on the object's rise against the commanded lift [m].
+LIFT_TOL = 0.01
+#: A plan holding the robot still must be tracked to this [rad].
+HOLD_TOL = 0.05
+#: A mount pointing down: its +z along world -z.
+DOWN = np.diag([1.0, -1.0, -1.0])
+#: Where the LWR4 + SDH scene puts the cylinder [m].
+ARM_OBJECT_XY = (0.55, 0.0)
+
+
+def _cylinder() -> trimesh.Trimesh:
+    mesh = trimesh.creation.cylinder(radius=CYL_R, height=CYL_H, sections=32)
+    mesh.apply_translation([0.0, 0.0, CYL_H / 2])
+    return mesh
+
+
+def _translation(x=0.0, y=0.0, z=0.0) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, 3] = (x, y, z)
+    return pose
+
+
+def _smoothstep(a, b, n):
+    s = np.linspace(0.0, 1.0, n)[1:, None]
+    return a + (b - a) * (10 * s**3 - 15 * s**4 + 6 * s**5)
+
+
+@pytest.fixture(scope="module")
+def sdh():
+    return robots.load("schunk_sdh")
+
+
+@pytest.fixture(scope="module")
+def lwr4_sdh():
+    return robots.load("lwr4_sdh")
+
+
+def _sdh_closed(model) -> np.ndarray:
+    """Centric posture around the cylinder: proximal links upright, distal links tilted in by 0.1 rad."""
+    q = model.home.copy()
+    q[SDH_PROXIMAL], q[SDH_DISTAL] = 0.0, 0.1
+    return q
+
+
+def _sdh_plan(model, q_final) -> np.ndarray:
+    """0.25 s open at home, then 1 s to ``q_final``, sampled every 2.5 ms."""
+    return np.vstack([np.repeat(model.home[None], 100, axis=0), _smoothstep(model.home, q_final, 401)])
+
+
+def _sdh_base(dx=0.0) -> np.ndarray:
+    base = _translation(dx, 0.0, CYL_H + PALM_GAP + SDH_PALM_FACE)
+    base[:3, :3] = DOWN
+    return base
+
+
+def _run_sdh(model, q_final, params=FAST, dx=0.0, **kw):
+    return verify_grasp(model, _sdh_plan(model, q_final), 0.0025, _cylinder(), np.eye(4), _sdh_base(dx),
+                        params=params, **kw)
+
+
+@pytest.fixture(scope="module")
+def good(sdh):
+    return _run_sdh(sdh, _sdh_closed(sdh))
+
+
+# ------------------------------------------------------------------------------------------ outcomes
+def test_a_centric_grasp_holds_through_lift_hold_and_shake(good):
+    assert good.success, good.reason
+    assert good.reason == "ok"
+    assert good.displacement < FAST.max_displacement and good.rotation_deg < FAST.max_rotation_deg
+    assert len(good.contact_links) == 3  # the three fingers
+    assert abs(good.object_lift - FAST.lift_height) < LIFT_TOL
+    assert not good.on_table and not good.collision.collided
+    assert good.closing_stalled  # the cylinder, not the joint limits, stopped the fingers
+    assert good.epsilon > 0  # three contacts 120 deg apart with mu = 1: force closure
+
+
+def test_held_object_weight_is_carried_by_friction(good):
+    # Vertical equilibrium at rest: friction must carry m g, at most mu * (sum of normal forces).
+    normal = sum(c.force for c in good.contacts)
+    assert good.mu * normal >= FAST.object_mass * abs(FAST.gravity)
+
+
+def test_too_little_friction_slips(sdh, good):
+    # The same squeeze with mu = 0.05: the friction capacity falls below the weight, so the cylinder slides out.
+    low = 0.05
+    assert low * sum(c.force for c in good.contacts) < FAST.object_mass * abs(FAST.gravity)
+    res = _run_sdh(sdh, _sdh_closed(sdh), params=dataclasses.replace(FAST, object_friction=low))
+    assert not res.success
+    assert res.displacement > FAST.max_displacement
+
+
+def test_a_plan_that_never_closes_fails_the_lift(sdh):
+    res = _run_sdh(sdh, sdh.home)
+    assert not res.success
+    assert res.closing_joints == ()  # no joint moved in the plan, none is closed
+    # The cylinder stays on the table while the palm rises by the lift height.
+    assert res.on_table and not res.contacts_kept
+    assert abs(res.displacement - FAST.lift_height) < LIFT_TOL
+    assert abs(res.object_lift) < LIFT_TOL
+    assert "touches the table" in res.reason
+
+
+def test_a_hand_beside_the_object_fails(sdh):
+    res = _run_sdh(sdh, _sdh_closed(sdh), dx=0.06)  # the thumb starts inside the cylinder
+    assert not res.success
+    assert res.collision.collided and "object" in res.collision.hits
+    assert res.collision.start_penetration > FAST.obstacle_penetration
+    assert not res.contacts_kept
+
+
+def test_runs_are_deterministic(sdh, good):
+    again = _run_sdh(sdh, _sdh_closed(sdh)).to_dict()
+    first = good.to_dict()
+    for d in (first, again):
+        d.pop("wall_time")
+    assert first == again
+
+
+# ------------------------------------------------------------------------------------------ conventions
+def test_pybullet_contact_normals_and_our_inward_normals():
+    # A box resting on the table: PyBullet's contactNormalOnB points from B towards A, i.e. out of B;
+    # contacts_between negates it, so its normals point into body_b.
+    mass = 0.35
+    with capture_native_output(), bullet_client() as client:
+        box_mesh = trimesh.creation.box((0.05, 0.05, 0.05))
+        box_mesh.apply_translation([0, 0, 0.025])
+        table = _scene.add_table(client, (0.0, 0.0), (0.2, 0.2, 0.02), 0.5)
+        box, method = _scene.add_object(client, box_mesh, np.eye(4), mass=mass, friction=1.0, spinning_friction=0.0,
+                                        rolling_friction=0.0, collision="auto", cache_dir=None)
+        for _ in range(120):
+            client.stepSimulation()
+        raw = client.getContactPoints(bodyA=table, bodyB=box)
+        into_box = _scene.contacts_between(client, table, box)
+        into_table = _scene.contacts_between(client, box, table)
+    assert method == "hull"
+    assert raw and all(np.allclose(c[7], [0, 0, -1], atol=1e-6) for c in raw)  # on B (box), towards A (table)
+    assert into_box and all(np.allclose(c.normal, [0, 0, 1], atol=1e-6) for c in into_box)
+    assert into_table and all(np.allclose(c.normal, [0, 0, -1], atol=1e-6) for c in into_table)
+    # Static equilibrium: the normal forces carry the weight.
+    assert sum(c.force for c in into_box) == pytest.approx(mass * 9.81, rel=1e-3)
+
+
+def test_final_contact_normals_point_into_the_cylinder(good):
+    for c in good.contacts:
+        towards_axis = -c.position[:2] / np.linalg.norm(c.position[:2])
+        assert c.normal[:2] @ towards_axis > 0.9, c
+    # The reported epsilon is grasp.epsilon of exactly these contacts and inward normals.
+    p = np.array([c.position for c in good.contacts])
+    n = np.array([c.normal for c in good.contacts])
+    assert epsilon(p, n, good.mu) == pytest.approx(good.epsilon)
+
+
+# ------------------------------------------------------------------------------------------ the arm
+def _ik(model, world_pose, seed, iterations=100):
+    """Arm joints placing the SDH mount at ``world_pose`` (base at the origin): damped least squares on
+    three points of the mount."""
+    kin = Kinematics(model)
+    li = model.link_index("sdh_mount")
+    offs = np.array([[0.0, 0, 0], [0.05, 0, 0], [0, 0.05, 0]])
+    target = offs @ world_pose[:3, :3].T + world_pose[:3, 3]
+    q, arm = seed.copy(), np.arange(7)
+    for _ in range(iterations):
+        pos, jac = kin.attached(q, np.full(3, li), offs)
+        err = (target - pos[0]).reshape(-1)
+        ja = jac[0].reshape(9, -1)[:, arm]
+        q[arm] = np.clip(q[arm] + ja.T @ np.linalg.solve(ja @ ja.T + 1e-4 * np.eye(9), err),
+                         model.lower[arm], model.upper[arm])
+    assert np.abs(err).max() < 1e-6
+    return q
+
+
+@pytest.fixture(scope="module")
+def arm_plan(lwr4_sdh):
+    """From 12 cm above the cylinder down to the grasp (0.6 s), then the fingers close (0.4 s); 1 ms samples."""
+    grasp = _translation(*ARM_OBJECT_XY, CYL_H + PALM_GAP + SDH_PALM_FACE)
+    grasp[:3, :3] = DOWN
+    above = grasp.copy()
+    above[2, 3] += 0.12
+    q_above = _ik(lwr4_sdh, above, lwr4_sdh.home)
+    q_grasp = _ik(lwr4_sdh, grasp, q_above)
+    q_closed = q_grasp.copy()
+    q_closed[7 + np.array(SDH_PROXIMAL)], q_closed[7 + np.array(SDH_DISTAL)] = 0.0, 0.1
+    return np.vstack([q_above[None], _smoothstep(q_above, q_grasp, 601), _smoothstep(q_grasp, q_closed, 401)])
+
+
+def _run_arm(model, plan, obstacles=()):
+    return verify_grasp(model, plan, 0.001, _cylinder(), _translation(*ARM_OBJECT_XY), np.eye(4),
+                        obstacles=obstacles, params=FAST)
+
+
+def test_the_arm_grasps_and_lifts(lwr4_sdh, arm_plan):
+    res = _run_arm(lwr4_sdh, arm_plan)
+    assert res.success, res.reason
+    assert abs(res.object_lift - FAST.lift_height) < LIFT_TOL
+    assert res.lift_ik_error < 1e-4
+    assert res.tracking_error_final < HOLD_TOL
+    assert not res.collision.collided and res.collision.min_distance > 0  # above the table all the way
+
+
+def test_a_plan_through_an_obstacle_is_reported(lwr4_sdh, arm_plan):
+    # A small slab on the cylinder's axis, halfway between its top and the palm at the start: the open
+    # fingers pass beside it, the descending palm hits it.
+    kin = Kinematics(lwr4_sdh)
+    palm_start = kin.link_pose(arm_plan[0], "sdh_mount")[0][2, 3] - SDH_PALM_FACE
+    slab = Obstacle.box((0.03, 0.03, 0.01), _translation(*ARM_OBJECT_XY, (CYL_H + palm_start) / 2), name="slab")
+    res = _run_arm(lwr4_sdh, arm_plan, obstacles=[slab])
+    assert not res.success
+    col = res.collision
+    assert col.collided and "slab" in col.hits
+    assert col.start_penetration == 0 and "sdh_palm_link" in col.links
+    assert col.min_distance < 0 and col.max_force > FAST.obstacle_force
+    assert 0 < col.first_time <= (len(arm_plan) - 1) * 0.001
+    assert "collision during the approach with slab" in res.reason
+
+
+# ------------------------------------------------------------------------------------------ joints
+def test_hand_joints_from_the_kinematic_tree():
+    lwr4_shadow = robots.load("lwr4_shadow")
+    idx = hand_joint_indices(lwr4_shadow)
+    assert [lwr4_shadow.actuated[i] for i in idx] == [a for a in lwr4_shadow.actuated if a.startswith("rh_")]
+    model = robots.load("lwr4_sdh")
+    assert hand_joint_indices(model) == tuple(range(7, 14))
+    assert hand_joint_indices(robots.load("schunk_sdh")) == tuple(range(7))
+    assert hand_joint_indices(model, ["sdh_knuckle_joint", 8]) == (7, 8)
+    with pytest.raises(InvalidInputError, match="pass hand_joints"):
+        hand_joint_indices(robots.load("kuka_lwr4"))
+    with pytest.raises(InvalidInputError, match="not an actuated joint"):
+        hand_joint_indices(model, ["nope"])
+
+
+def test_closing_direction_follows_the_last_motion():
+    model = robots.load("lwr4_shadow")
+    ffj3, ffj2, wrj1 = (model.actuated.index(n) for n in ("rh_FFJ3", "rh_FFJ2", "rh_WRJ1"))
+    q = np.repeat(model.home[None], 3, axis=0)
+    q[:, ffj3] = [0.8, 0.0, 0.5]  # opened, then closed: final - first < 0, but the last motion closes
+    q[:, ffj2] = [0.2, 0.2, 0.2 + 0.5 * 0.02]  # moved less than CLOSE_DIRECTION_TOL
+    q[:, wrj1] = [0.0, 0.0, 0.3]  # the wrist moves the palm: never "closed"
+    d = closing_directions(model, q, hand_joint_indices(model))
+    assert d[ffj3] == 1 and d[ffj2] == 0 and d[wrj1] == 0
+    assert (d[:7] == 0).all()
+
+
+# ------------------------------------------------------------------------------------------ inputs
+def _bad(model, kind):
+    plan = _sdh_plan(model, _sdh_closed(model))
+    args = dict(q_plan=plan, dt_plan=0.0025, object_mesh=_cylinder(), world_from_object=np.eye(4),
+                base_pose=_sdh_base())
+    kw = {}
+    if kind == "shape":
+        args["q_plan"] = plan[:, :-1]
+    elif kind == "one row":
+        args["q_plan"] = plan[:1]
+    elif kind == "nan":
+        plan[10, 2] = np.nan
+    elif kind == "limits":
+        plan[10, 0] = model.upper[0] + 0.1
+    elif kind == "dt":
+        args["dt_plan"] = 0.0
+    elif kind == "pose":
+        args["world_from_object"] = np.diag([2.0, 1.0, 1.0, 1.0])
+    elif kind == "mesh":
+        args["object_mesh"] = "cylinder"
+    elif kind == "render":
+        kw["params"] = VerifyParams(render=True)
+    elif kind == "direction":
+        kw["close_direction"] = np.full(model.dof, 0.5)
+    return args, kw
+
+
+@pytest.mark.parametrize("kind, match", [
+    ("shape", "shape"), ("one row", "N >= 2"), ("nan", "finite"), ("limits", "outside"), ("dt", "dt_plan"),
+    ("pose", "rigid"), ("mesh", "trimesh"), ("render", "out_dir"), ("direction", "close_direction")])
+def test_malformed_input_raises(sdh, kind, match):
+    args, kw = _bad(sdh, kind)
+    with pytest.raises(InvalidInputError, match=match):
+        verify_grasp(sdh, args["q_plan"], args["dt_plan"], args["object_mesh"], args["world_from_object"],
+                     args["base_pose"], **kw)
+
+
+def test_params_are_validated_and_round_trip():
+    with pytest.raises(ConfigError, match="object_mass"):
+        VerifyParams(object_mass=-1.0)
+    with pytest.raises(ConfigError, match="unknown"):
+        VerifyParams.from_dict({"object_mas": 1.0})
+    assert VerifyParams.from_dict(json.loads(json.dumps(FAST.to_dict()))) == FAST
+
+
+# ------------------------------------------------------------------------------------------ scene
+def test_a_concave_object_keeps_its_finger_gap(tmp_path):
+    # The spray bottle's trigger hangs 16 mm in front of the neck (x from 14 to 30 mm, z 0.17 .. 0.20 m):
+    # a ray through that gap misses the V-HACD compound and hits the plain convex hull.
+    mesh = spray_bottle()
+    rays = [([0.022, -0.2, z], [0.022, 0.2, z]) for z in np.linspace(0.175, 0.195, 5)]
+    hit = {}
+    with capture_native_output(), bullet_client() as client:
+        for method in ("auto", "hull"):
+            col, used = _scene.object_collision_shape(client, mesh, method, tmp_path)
+            body = client.createMultiBody(1.0, col, -1, [0, 0, 0])
+            hit[used] = [r[0] == body for r in client.rayTestBatch([a for a, _ in rays], [b for _, b in rays])]
+            client.removeBody(body)
+    assert not any(hit["vhacd"]) and all(hit["hull"])
+    assert len(list(tmp_path.glob("vhacd-*.obj"))) == 1  # cached
+
+
+TINY = VerifyParams(settle_s=0.05, close_s=0.1, lift_height=0.02, lift_speed=0.2, hold_s=0.05, shake_s=0.0,
+                    final_s=0.05)
+
+
+@pytest.mark.parametrize("name", robots.available())
+def test_every_robot_runs_in_the_scene(name, capfd):
+    model = robots.load(name)
+    hand = None
+    if name == "kuka_lwr4":
+        hand = [6]
+    elif name == "human_hand":
+        hand = [a for a in model.actuated if not a.startswith("hh_wrist")]
+    far = _translation(2.0, 0.0, 0.0)
+    res = verify_grasp(model, np.vstack([model.home, model.home]), 0.01, _cylinder(), far, np.eye(4),
+                       params=TINY, hand_joints=hand)
+    out = capfd.readouterr()
+    text = (out.out + out.err).lower()
+    assert "warning" not in text and "error" not in text, text
+    assert not res.success  # nothing to hold
+    assert res.tracking_error_final < HOLD_TOL
+    assert res.lift_ik_error < 1e-4
+
+
+def test_rendering_writes_frames_a_video_and_the_result(sdh, tmp_path):
+    from electrograsp.sim import Camera
+
+    cam = Camera(width=64, height=48, distance=0.5)
+    params = dataclasses.replace(TINY, camera=cam, render=True, video=True, fps=10.0, png_stride=3)
+    (tmp_path / "frames").mkdir()
+    (tmp_path / "frames" / "frame_99999.png").write_bytes(b"stale")
+    res = _run_sdh(sdh, _sdh_closed(sdh), params=params, out_dir=tmp_path)
+    every = round(1 / (params.fps * params.timestep))
+    n_frames = res.steps // every
+    assert len(res.frames) == -(-n_frames // params.png_stride) + ((n_frames - 1) % params.png_stride != 0)
+    assert sorted(p.name for p in (tmp_path / "frames").iterdir()) == sorted(p.split("/")[-1] for p in res.frames)
+    img = cv2.imread(res.frames[-1])
+    assert img.shape == (cam.height, cam.width, 3) and img.std() > 0
+    cap = cv2.VideoCapture(res.video)
+    assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == n_frames
+    cap.release()
+    saved = json.loads((tmp_path / "result.json").read_text())
+    assert saved["success"] == res.success and saved["steps"] == res.steps and saved["video"] == res.video
+    assert not [p for p in tmp_path.iterdir() if "tmp" in p.name]
