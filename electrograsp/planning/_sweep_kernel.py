@@ -80,6 +80,38 @@ def _lu_solve(k: np.ndarray, b: np.ndarray, rcond_min: float) -> tuple[np.ndarra
 
 
 @njit(**_JIT)
+def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b by loops: for these small matrices faster than a BLAS call (its overhead is ~1 us)."""
+    n, k = a.shape
+    m = b.shape[1]
+    out = np.zeros((n, m))
+    for i in range(n):
+        for p in range(k):
+            aip = a[i, p]
+            if aip != 0.0:
+                for j in range(m):
+                    out[i, j] += aip * b[p, j]
+    return out
+
+
+@njit(**_JIT)
+def _mv(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    n, k = a.shape
+    out = np.zeros(n)
+    for i in range(n):
+        acc = 0.0
+        for p in range(k):
+            acc += a[i, p] * v[p]
+        out[i] = acc
+    return out
+
+
+@njit(**_JIT)
+def _sym(m: np.ndarray) -> np.ndarray:
+    return 0.5 * (m + m.T)
+
+
+@njit(**_JIT)
 def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, cov: np.ndarray,
           lam_scaled: float, damp: float, rcond_min: float, identity_a: bool) -> tuple[np.ndarray, int, int, int]:
     """Belief means (T+1, d) of one sweep, and (status, stage, t) of the first failure (status 0: none).
@@ -87,30 +119,44 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
     ``x`` the linearisation trajectory, ``r_mat (T+1, d, d)`` / ``r_vec (T+1, d)`` the task messages,
     ``a`` the transition, ``cov`` its covariance, ``lam_scaled`` the damping times the prior's scale
     (pull towards ``x``), ``damp`` the total diagonal added to the beliefs' precision; ``identity_a``
-    skips the products with ``a`` (the kinematic prior, a = I).
+    skips the products with ``a`` (the kinematic prior, a = I). A step without a task message passes the
+    forward message on without a solve (a final-step task leaves T - 1 such steps).
     """
     steps, d = x.shape
     eye = np.eye(d)
+    at = np.ascontiguousarray(a.T)
+    active = np.zeros(steps, dtype=np.bool_)
+    for t in range(steps):
+        for i in range(d):
+            if r_vec[t, i] != 0.0:
+                active[t] = True
+            for j in range(d):
+                if r_mat[t, i, j] != 0.0:
+                    active[t] = True
     m = np.zeros((steps, d))
     pm = np.zeros((steps, d, d))
-    m[1] = a @ x[0]
+    m[1] = _mv(a, x[0])
     pm[1] = cov
     rhs = np.empty((d, d + 1))
     for t in range(1, steps - 1):
-        rhs[:, 0] = m[t] + pm[t] @ r_vec[t]
-        rhs[:, 1:] = pm[t]
-        gain, status = _lu_solve(eye + pm[t] @ r_mat[t], rhs, rcond_min)
-        if status != OK:
-            return x, status, 0, t
-        mu = np.ascontiguousarray(gain[:, 0])
-        pp = np.ascontiguousarray(gain[:, 1:])
+        if active[t]:
+            rhs[:, 0] = m[t] + _mv(pm[t], r_vec[t])
+            rhs[:, 1:] = pm[t]
+            gain, status = _lu_solve(eye + _mm(pm[t], r_mat[t]), rhs, rcond_min)
+            if status != OK:
+                return x, status, 0, t
+            mu = np.ascontiguousarray(gain[:, 0])
+            pp = np.ascontiguousarray(gain[:, 1:])
+        else:
+            mu = m[t]
+            pp = pm[t]
         if identity_a:
             m[t + 1] = mu
             nxt = pp + cov
         else:
-            m[t + 1] = a @ mu
-            nxt = a @ pp @ a.T + cov
-        pm[t + 1] = 0.5 * (nxt + nxt.T)
+            m[t + 1] = _mv(a, mu)
+            nxt = _mm(_mm(a, pp), at) + cov
+        pm[t + 1] = _sym(nxt)
     v = np.zeros((steps, d))
     vm = np.zeros((steps, d, d))
     rhs2 = np.empty((d, d + 1))
@@ -118,22 +164,22 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
         lm = vm[t] + r_mat[t]
         rhs2[:, :d] = lm
         rhs2[:, d] = v[t] + r_vec[t]
-        sol, status = _lu_solve(eye + lm @ cov, rhs2, rcond_min)
+        sol, status = _lu_solve(eye + _mm(lm, cov), rhs2, rcond_min)
         if status != OK:
             return x, status, 1, t
         if identity_a:
             nxt = np.ascontiguousarray(sol[:, :d])
             v[t - 1] = sol[:, d]
         else:
-            nxt = a.T @ np.ascontiguousarray(sol[:, :d]) @ a
-            v[t - 1] = a.T @ np.ascontiguousarray(sol[:, d])
-        vm[t - 1] = 0.5 * (nxt + nxt.T)
+            nxt = _mm(_mm(at, np.ascontiguousarray(sol[:, :d])), a)
+            v[t - 1] = _mv(at, np.ascontiguousarray(sol[:, d]))
+        vm[t - 1] = _sym(nxt)
     out = x.copy()
     rhs3 = np.empty((d, 1))
     for t in range(1, steps):
         mm = vm[t] + r_mat[t] + damp * eye
-        rhs3[:, 0] = m[t] + pm[t] @ (v[t] + r_vec[t] + lam_scaled * x[t])
-        sol, status = _lu_solve(eye + pm[t] @ mm, rhs3, rcond_min)
+        rhs3[:, 0] = m[t] + _mv(pm[t], v[t] + r_vec[t] + lam_scaled * x[t])
+        sol, status = _lu_solve(eye + _mm(pm[t], mm), rhs3, rcond_min)
         if status != OK:
             return x, status, 2, t
         out[t] = sol[:, 0]

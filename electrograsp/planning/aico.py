@@ -196,7 +196,7 @@ class Aico:
             control = float(np.einsum("ti,ij,tj->", u, self.prior, u))
         else:
             d = np.diff(x, axis=0)
-            control = float(np.einsum("ti,ij,tj->", d, self.prior, d))
+            control = float(((d @ self.prior) * d).sum())
         per_task = [rho * (res**2).sum(axis=1) for rho, res, _ in terms]
         return control + float(sum(c.sum() for c in per_task)), control, per_task
 
@@ -208,10 +208,14 @@ class Aico:
         r_vec = np.zeros((steps, self.dim))
         q = x[:, :n]
         for rho, res, jac in terms:
-            jr = np.einsum("t,tmi,tmj->tij", rho, jac, jac)
-            r_mat[:, :n, :n] += jr
+            on = np.flatnonzero(rho > 0)  # steps without weight add nothing (a final-step task: one)
+            if not len(on):
+                continue
+            jo, ro = jac[on], rho[on]
+            jt = np.swapaxes(jo, 1, 2)
+            r_mat[on, :n, :n] += ro[:, None, None] * (jt @ jo)
             # rho J^T (J qhat - residual)
-            r_vec[:, :n] += np.einsum("t,tmi,tm->ti", rho, jac, np.einsum("tmj,tj->tm", jac, q) - res)
+            r_vec[on, :n] += ro[:, None] * (jt @ ((jo @ q[on][..., None])[..., 0] - res[on])[..., None])[..., 0]
         return r_mat, r_vec
 
     # ------------------------------------------------------------------ one sweep
