@@ -141,6 +141,8 @@ def test_a_plan_that_never_closes_fails_the_lift(sdh):
     assert abs(res.displacement - FAST.lift_height) < LIFT_TOL
     assert abs(res.object_lift) < LIFT_TOL
     assert "touches the table" in res.reason
+    d = json.loads(json.dumps(res.to_dict(), allow_nan=False))  # strict JSON: no NaN
+    assert d["epsilon"] is None and d["contacts"] == [] and d["params"]["lift_height"] == FAST.lift_height
 
 
 def test_a_hand_beside_the_object_fails(sdh):

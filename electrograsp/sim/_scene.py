@@ -34,6 +34,7 @@ __all__ = [
     "Contact",
     "Obstacle",
     "add_object",
+    "add_floor",
     "add_obstacle",
     "add_table",
     "contacts_between",
@@ -185,6 +186,12 @@ def add_table(client, center_xy, half_extents, friction: float) -> int:
     body = client.createMultiBody(0.0, col, vis, [float(center_xy[0]), float(center_xy[1]), -he[2]])
     client.changeDynamics(body, -1, lateralFriction=friction)
     return body
+
+
+def add_floor(client, z: float) -> int:
+    """A static infinite plane at height ``z`` [m] (catches an object that falls off the table)."""
+    col = client.createCollisionShape(pb.GEOM_PLANE)
+    return client.createMultiBody(0.0, col, -1, [0.0, 0.0, float(z)])
 
 
 def add_obstacle(client, obstacle: Obstacle, friction: float) -> int:

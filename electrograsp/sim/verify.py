@@ -14,9 +14,10 @@ The protocol (``VerifyParams`` holds every number; the run is step-counted and d
 real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
 
 1. **World.** PyBullet DIRECT at a fixed step ``timestep`` with gravity; a static table (a box whose top
-   is z = 0, under the object); the object at ``world_from_object`` with ``object_mass`` (uniform
-   density, the mesh's exact inertia) and ``object_friction``; its collision shape the mesh's convex
-   hull if the mesh is convex, else a V-HACD decomposition (see :mod:`._scene`); static obstacles; the
+   is z = 0, under the object) and a floor 0.75 m below it; the object at ``world_from_object`` with
+   ``object_mass`` (uniform density, the mesh's exact inertia) and ``object_friction``; its collision
+   shape the mesh's convex hull if the mesh is convex, else a V-HACD decomposition (see
+   :mod:`._scene`; concavities such as the spray bottle's finger gap stay open); static obstacles; the
    robot at ``base_pose`` with its joints reset to ``q_plan[0]``. A robot with arm joints has a fixed
    base; a bare hand (every actuated joint a hand joint) floats, held at ``base_pose`` by a fixed
    constraint that later lifts it.
@@ -31,8 +32,8 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    object (force above ``approach_object_force``, or the object moved ``approach_object_shift`` /
    turned ``approach_object_turn_deg``).
 4. **Close.** The closing joints (below) are commanded to ``q_final + close_offset * direction``
-   (within the joint limits) at their rated velocity with the torque limited to ``close_force_scale``
-   times their effort, until they stall (every closing joint slower than ``stall_velocity`` for
+   (within the joint limits) at ``close_velocity_scale`` times their rated velocity, the torque limited
+   to ``close_force_scale`` times their effort, until they stall (every closing joint slower than ``stall_velocity`` for
    ``stall_s``) or reach the target, at most ``close_s``. The arm and the other hand joints hold the
    plan's final posture. The object's pose relative to the palm (the grasp-centre link) is recorded.
 5. **Lift, hold, shake.** The grasp centre rises ``lift_height`` along world z on a minimum-jerk
@@ -123,6 +124,8 @@ IK_DAMPING = 1e-3
 IK_ITERATIONS = 2
 #: A body farther than this from the origin, or non-finite, means the simulation blew up [m].
 DIVERGED = 100.0
+#: Height of the floor under the table [m] (a 75 cm table): an object that falls off lands there.
+FLOOR_Z = -0.75
 #: A lift IK residual above this fails the grasp: the arm cannot raise the palm as asked [m].
 LIFT_IK_TOL = 0.005
 
@@ -147,6 +150,7 @@ class VerifyParams:
     settle_s: float = 0.25  # [s] the object settles on the table before the plan starts
     close_offset: float = 0.3  # [rad] how far beyond the plan's final posture the closing joints are commanded
     close_force_scale: float = 0.5  # closing torque limit as a fraction of each joint's URDF effort
+    close_velocity_scale: float = 1.0  # closing speed as a fraction of each joint's rated velocity
     close_s: float = 1.5  # [s] longest closing phase
     stall_velocity: float = 0.02  # [rad/s] a closing joint slower than this has stalled
     stall_s: float = 0.1  # [s] every closing joint stalled this long ends the closing phase
@@ -175,7 +179,7 @@ class VerifyParams:
 
     def __post_init__(self) -> None:
         positive = ("timestep", "object_mass", "lift_speed", "fps", "stall_velocity", "close_s",
-                    "shake_frequency")
+                    "shake_frequency", "close_velocity_scale")
         nonneg = ("object_friction", "finger_friction", "table_friction", "spinning_friction", "rolling_friction",
                   "position_gain", "velocity_gain", "settle_s", "close_offset", "stall_s", "lift_height", "hold_s",
                   "shake_amplitude", "shake_s", "final_s", "max_displacement", "max_rotation_deg", "obstacle_force",
@@ -474,6 +478,7 @@ def _build(sim: _Sim, mesh, world_from_object, base_pose, q0, obstacles, cache_d
     c, p, model = sim.c, sim.p, sim.model
     c.setPhysicsEngineParameter(numSolverIterations=p.solver_iterations, deterministicOverlappingPairs=1)
     obj_xy = world_from_object[:2, 3]
+    _scene.add_floor(c, FLOOR_Z)
     sim.table = _scene.add_table(c, obj_xy, p.table_half_extents, p.table_friction)
     sim.obj, sim.object_collision = _scene.add_object(
         c, mesh, world_from_object, mass=p.object_mass, friction=p.object_friction,
@@ -699,7 +704,8 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     force[closing] = p.close_force_scale * effort[closing]
     holding = np.setdiff1d(every, closing)
     sim.command(holding, qf[holding], zeros[holding], effort[holding])
-    sim.command(closing, close_target[closing], zeros[closing], force[closing], model.velocity[closing])
+    sim.command(closing, close_target[closing], zeros[closing], force[closing],
+                p.close_velocity_scale * model.velocity[closing])
     n_close_max, n_close_min, n_stall = round(p.close_s / dt), round(CLOSE_MIN_S / dt), max(1, round(p.stall_s / dt))
     still, stalled, k = 0, False, 0
     for k in range(1, n_close_max + 1):
