@@ -165,3 +165,55 @@ def _inspect(args: argparse.Namespace) -> int:
     if args.plot is not None:
         print(f"  plot: {summary['plot']}", file=sys.stdout)
     return 0
+
+
+def add_transfer_parser(sub, common: argparse.ArgumentParser) -> None:
+    """Register ``transfer`` (a session onto a robot and object) on the ``electrograsp`` subparsers."""
+    t = sub.add_parser("transfer", parents=[common], help="plan a captured grasp for a robot (and another object)",
+                       description="Encode a session's grasp in the object's electric coordinates and coverage, "
+                                   "re-plan it for a robot with AICO and smooth it with ruckig; writes plan.npz "
+                                   "(check it with `electrograsp verify`).")
+    t.add_argument("session", type=Path, help="session folder or .npz (electrograsp capture ingest)")
+    t.add_argument("--robot", default="lwr4_sdh", help="robot (electrograsp robots list; default lwr4_sdh)")
+    t.add_argument("--object", default=None, help="grasp this library object instead of the session's own")
+    t.add_argument("--profile", default="paper", help="transfer profile: paper, precision, stable, two_finger, "
+                                                      "three_finger (default paper)")
+    t.add_argument("--steps", type=int, default=100, help="AICO steps T (default 100)")
+    t.add_argument("--resolution", type=int, default=48, help="bake grid nodes per axis (default 48)")
+    t.add_argument("-o", "--out", type=Path, default=Path("plan.npz"), help="plan file (default plan.npz)")
+    t.add_argument("--json", action="store_true", help="print the plan's summary as JSON")
+    t.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    t.set_defaults(run=_transfer)
+
+
+def _transfer(args: argparse.Namespace) -> int:
+    from electrograsp.electrostatics import BakeParams, charge
+    from electrograsp.objects import named
+    from electrograsp.transfer import encode_demonstration, plan_transfer, profile
+
+    from .session import load_session
+
+    session = load_session(args.session)
+    demo = session.demonstration()
+    prof = profile(args.profile, T=args.steps)
+    bake = BakeParams(resolution=args.resolution)
+    with bake_progress(args.quiet, desc="bake") as progress:
+        own = charge(session.object_mesh).bake(params=bake, progress=progress)
+    human, _ = encode_demonstration(demo, own, prof.T + 1)
+    if args.object is None:
+        field, mesh, target = own, session.object_mesh, session.object_name
+    else:
+        mesh = named(args.object)
+        with bake_progress(args.quiet, desc=f"bake {args.object}") as progress:
+            field = charge(mesh).bake(params=bake, progress=progress)
+        target = args.object
+    plan = plan_transfer(demo, args.robot, field, prof, object_mesh=mesh, human=human, target=target)
+    plan.save(args.out)
+    summary = {"plan": str(args.out), **plan.summary()}
+    if args.json:
+        emit_json(summary)
+    else:
+        print(f"plan {args.out}: {plan.robot} grasps {target} ({prof.name}); final (u, v) error median "
+              f"{summary['final_uv_error_median_rad']:.3f} rad; {plan.aico['iterations']} sweeps "
+              f"({plan.aico['stop_reason']}); smoothed duration {summary['duration_s']:.2f} s")
+    return 0

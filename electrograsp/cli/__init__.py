@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 from .._version import __version__
 from ..errors import ElectrograspError
-from . import demo, field
+from . import demo, field, verify
 from . import robots as robots_cli
 
 __all__ = ["EXIT_ERROR", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_OS_ERROR", "build_parser", "main"]
@@ -49,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     field.add_parser(sub, common)
     robots_cli.add_parser(sub, common)
     demo.add_parser(sub, common)
+    verify.add_parser(sub, common)
     _add_plugins(sub, common)
     return parser
 

@@ -149,6 +149,9 @@ class TransferPlan:
     smooth_t: np.ndarray | None = None
     smooth_q: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    target: str = ""  # the grasped object's name (a library name, or the demonstration's own object)
+    object_mesh: trimesh.Trimesh | None = None  # the grasped object [m], object frame
+    world_from_object: np.ndarray | None = None  # where it stands (the demonstration's table)
 
     def uv_error(self, which: str = "planned") -> np.ndarray:
         """Angular distance [rad] between the far directions of each robot point and its human partner,
@@ -157,10 +160,14 @@ class TransferPlan:
         h = self.human.select([p.human for p in self.pairs]).uvp
         return _angle(enc.uvp, h)
 
+    def base_in_world(self) -> np.ndarray | None:
+        """The robot base's pose (4, 4) in the world (where the object stands at ``world_from_object``)."""
+        return None if self.world_from_object is None else self.world_from_object @ self.object_from_base
+
     def summary(self) -> dict:
         err = self.uv_error()
         h = self.human.select([p.human for p in self.pairs])
-        return {"robot": self.robot, "profile": self.profile, "object": self.object_name,
+        return {"robot": self.robot, "profile": self.profile, "object": self.object_name, "target": self.target,
                 "pairs": [f"{p.human}->{p.robot}" for p in self.pairs],
                 "final_uv_error_rad": err[-1].tolist(), "final_uv_error_median_rad": float(np.median(err[-1])),
                 "final_potential_error_V": (self.planned.uvp[-1, :, 2] - h.uvp[-1, :, 2]).tolist(),
@@ -181,6 +188,12 @@ class TransferPlan:
         meta = {"robot": self.robot, "profile": self.profile, "object": self.object_name,
                 "pairs": [asdict(p) for p in self.pairs], "human_points": list(self.human.point_names),
                 "planned_points": list(self.planned.point_names), "aico": self.aico, "info": self.info}
+        meta["target"] = self.target
+        if self.object_mesh is not None:
+            arrays["object_ply"] = np.frombuffer(self.object_mesh.export(file_type="ply", encoding="binary"),
+                                                 dtype=np.uint8)
+        if self.world_from_object is not None:
+            arrays["world_from_object"] = self.world_from_object
         arrays["meta"] = np.frombuffer(json.dumps(meta, default=float).encode(), dtype=np.uint8)
         buf = io.BytesIO()
         np.savez_compressed(buf, **arrays)
@@ -200,9 +213,13 @@ def load_plan(path) -> TransferPlan:
                      a["human_centre"], a["human_flagged"])
     planned = Encoding(a["t"], tuple(meta["planned_points"]), a["planned_uvp"], a["planned_points"],
                        a["planned_coverage"], a["planned_centre"], a["planned_flagged"])
+    mesh = None
+    if "object_ply" in a:
+        mesh = trimesh.load(io.BytesIO(a["object_ply"].tobytes()), file_type="ply", process=False)
     return TransferPlan(meta["robot"], meta["profile"], meta["object"], a["t"], a["q"], a["init"],
                         a["object_from_base"], tuple(PointPair(**p) for p in meta["pairs"]), human, planned,
-                        meta["aico"], a.get("smooth_t"), a.get("smooth_q"), meta.get("info", {}))
+                        meta["aico"], a.get("smooth_t"), a.get("smooth_q"), meta.get("info", {}),
+                        meta.get("target", ""), mesh, a.get("world_from_object"))
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -217,13 +234,13 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                   profile: TransferProfile = TransferProfile(),  # noqa: B008 - frozen
                   *, object_mesh: trimesh.Trimesh | None = None, obstacles: list[trimesh.Trimesh] = (),
                   object_from_base: np.ndarray | None = None, human: Encoding | None = None,
-                  smooth_plan: bool = True) -> TransferPlan:
+                  smooth_plan: bool = True, target: str | None = None) -> TransferPlan:
     """Plan ``demo`` for ``robot`` in ``field_`` (a baked field of the target object, object frame).
 
     ``object_mesh`` the target object (for collision; default the field's mesh); ``obstacles`` meshes in the
     object frame; ``object_from_base`` the robot's base (default :func:`place_base`); ``human`` a ready
     encoding (to transfer one demonstration onto another object: encode once in the demonstrated object's
-    field, plan in the new one's).
+    field, plan in the new one's); ``target`` the grasped object's name for the record.
     """
     t0 = time.perf_counter()
     model = robots.load(robot) if isinstance(robot, str) else robot
@@ -289,5 +306,6 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     log.info("transfer %s -> %s (%s): %d sweeps (%s), final uv error median %.3f rad", demo.object_name, model.name,
              profile.name, res.iterations, res.stop_reason,
              float(np.median(_angle(planned.uvp[-1], target.uvp[-1]))))
+    target_name = target or getattr(getattr(field_, "obj", None), "name", None) or demo.object_name
     return TransferPlan(model.name, profile.name, demo.object_name, human.t, q, init, base, pairs, human, planned,
-                        aico, st, sq, info)
+                        aico, st, sq, info, target_name, mesh, demo.world_from_object)
