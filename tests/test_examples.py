@@ -14,7 +14,9 @@ EG = Path(__file__).resolve().parents[1] / "eg"
 EXAMPLES = sorted(EG.glob("[0-9]*.py"))
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 #: Files each example writes into its output folder.
-EXPECTED = {"01_charge_and_field.py": ("charge_and_field.png", "coordinates.png", "field.json")}
+EXPECTED = {"01_charge_and_field.py": ("charge_and_field.png", "coordinates.png", "field.json"),
+            **{f"{n}.py": ("report.md", "report.json") for n in ("02_three_hands", "03_bottle_to_can",
+                                                                 "04_sphere_styles", "05_obstacle", "06_report")}}
 
 
 def _load(path: Path):
@@ -78,3 +80,18 @@ def test_charge_and_field_json(runs):
     assert acc["potential_rel_error_median"] < 1e-2
     assert acc["field_rel_error_median"] < 0.1
     assert acc["uv_angle_error_median_rad"] < 0.05
+
+
+@pytest.mark.parametrize("name", ["02_three_hands", "04_sphere_styles"])
+def test_reports_hold_the_runs_numbers(name, runs):
+    """The report's table is computed from its trials (never typed in), and every trial was verified."""
+    _, out, _ = runs[f"{name}.py"]
+    data = json.loads((out / "report.json").read_text())
+    assert data["trials"] and data["table"]
+    for row in data["table"]:
+        trials = [t for t in data["trials"] if t["experiment"] == row["experiment"] and t["method"] == row["method"]]
+        assert row["trials"] == len(trials)
+        assert math.isclose(row["success_rate"], sum(t["success"] for t in trials) / len(trials))
+        assert all("verify" in t and t["reason"] for t in trials)
+    text = (out / "report.md").read_text()
+    assert all(row["experiment"] in text for row in data["table"])

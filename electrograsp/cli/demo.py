@@ -1,8 +1,10 @@
 """``electrograsp demo``: the main job on bundled data, headless; results in ``-o`` (default ``out/``).
 
-For now the demo is the example ``eg/01_charge_and_field.py``: charge the spray bottle, bake its field,
-draw it and check the bake against exact evaluation. The example is loaded from the source checkout
-(``eg/`` next to the package) and its ``run()`` is called with a progress bar for the bake.
+Two examples of the source checkout (``eg/`` next to the package): ``eg/01_charge_and_field.py`` (charge
+the spray bottle, bake its field, draw it, check the bake against exact evaluation) into ``out/field``,
+then ``eg/06_report.py``: every transfer experiment of the paper on the bundled sessions (three hands on
+the spray bottle, bottle to can, sphere styles, obstacle), with the two baselines, verified in PyBullet,
+into ``out/report.md`` and ``out/report.json``.
 """
 
 from __future__ import annotations
@@ -25,8 +27,10 @@ EXAMPLE = Path("eg") / "01_charge_and_field.py"
 def add_parser(sub, common: argparse.ArgumentParser) -> None:
     """Register ``demo`` on the ``electrograsp`` subparsers ``sub``."""
     p = sub.add_parser("demo", parents=[common], help="run the main job on bundled data; results in out/",
-                       description="Charge the spray bottle, bake its field, draw it and check the bake "
-                                   f"({EXAMPLE}); writes charge_and_field.png, coordinates.png and field.json.")
+                       description="Charge the spray bottle, bake its field and draw it "
+                                   f"({EXAMPLE}, into OUT/field), then run every transfer experiment on the "
+                                   "bundled sessions with both baselines, verified in PyBullet (eg/06_report.py): "
+                                   "OUT/report.md and OUT/report.json, frames and videos in OUT/runs.")
     p.add_argument("-o", "--out", type=Path, default=Path("out"), help="output folder (default out/)")
     p.add_argument("--quick", action="store_true", help="coarse settings (as CI runs it)")
     p.add_argument("--resolution", type=int, default=None, metavar="N",
@@ -57,15 +61,24 @@ def load_example(path: Path) -> ModuleType:
     return module
 
 
+#: The experiments example (all experiments, both baselines, the report).
+REPORT_EXAMPLE = Path("eg") / "06_report.py"
+
+
 def run(args: argparse.Namespace) -> int:
-    """``demo``: run the example's pipeline into ``args.out``."""
+    """``demo``: the field example into ``out/field``, then every transfer experiment and the report into
+    ``out`` (``report.md``, ``report.json``, ``runs/``)."""
     example = load_example(example_path())
     settings = example.QUICK if args.quick else example.FULL
     if args.resolution is not None:
         settings = settings._replace(resolution=args.resolution)
+    _say(f"1/2 charge the spray bottle and bake its field -> {args.out / 'field'}")
     with bake_progress(quiet=args.quiet, desc="bake") as progress:
-        example.run(args.out, settings, cache=cache_setting(args), progress=progress, say=_say)
-    return 0
+        example.run(args.out / "field", settings, cache=cache_setting(args), progress=progress, say=_say)
+    report = load_example(example_path().parent / REPORT_EXAMPLE.name)
+    _say(f"2/2 transfer experiments (electrostatic transfer and two baselines, verified in PyBullet) -> {args.out}")
+    argv = ["-o", str(args.out)] + (["--quick"] if args.quick else [])
+    return int(report.main(argv) or 0)
 
 
 def _say(message: str) -> None:

@@ -9,7 +9,7 @@ The core takes a :class:`Demonstration` (times, human joints, object pose); ``ca
 convert to one with ``capture.session.Session.demonstration()``.
 """
 
-from .baselines import JOINT_MAPS, fingertip_mapping, joint_mapping
+from .baselines import JOINT_MAPS, closing_direction, fingertip_mapping, joint_mapping
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
 from .plan import (
@@ -25,5 +25,5 @@ from .plan import (
 from .profiles import PROFILES, TransferProfile, profile
 
 __all__ = ["JOINT_MAPS", "PROFILES", "Demonstration", "Encoding", "PointPair", "TransferPlan", "TransferProfile",
-           "arm_joints", "encode", "encode_demonstration", "fingertip_mapping", "joint_mapping", "load_plan",
-           "place_base", "plan_transfer", "point_pairs", "profile", "resample", "rigid_links"]
+           "arm_joints", "closing_direction", "encode", "encode_demonstration", "fingertip_mapping", "joint_mapping",
+           "load_plan", "place_base", "plan_transfer", "point_pairs", "profile", "resample", "rigid_links"]

@@ -22,7 +22,11 @@ from ._ik import track
 from .correspondence import PointPair
 from .encode import Encoding
 
-__all__ = ["JOINT_MAPS", "fingertip_mapping", "joint_mapping"]
+__all__ = ["JOINT_MAPS", "closing_direction", "closing_signs", "fingertip_mapping", "joint_mapping"]
+
+#: A hand joint whose motion changes the fingertips' distance to the grasp centre by less than this
+#: fraction of how far it moves them is a spreading joint (knuckle, abduction): it does not close.
+SPREAD_RATIO = 0.3
 
 #: Weight of the grasp centre against a fingertip in the tracking [-].
 CENTRE_WEIGHT = 0.5
@@ -103,6 +107,34 @@ def closing_signs(robot: RobotModel, joints: list[str]) -> np.ndarray:
         rate = np.einsum("pi,pi->p", d, jac[0][moving][:, :, j]).sum()  # d/dq of sum |tip - centre|^2 / 2
         signs[k] = -1.0 if rate > 0 else 1.0
     return signs
+
+
+def closing_direction(robot: RobotModel, joints: list[str] | None = None) -> np.ndarray:
+    """(n,) in {-1, 0, +1}: the way each hand joint closes the hand (its fingertips towards the grasp
+    centre, at home); 0 for arm joints and spreading joints (see SPREAD_RATIO)."""
+    kin = Kinematics(robot)
+    gl, go = _grasp_centre(robot)
+    cpos, cjac = kin.attached(robot.home, [gl], [go])
+    centre = cpos[0, 0]
+    moves_palm = np.abs(cjac[0, 0]).sum(axis=0) > 1e-9  # wrist and arm joints move the grasp centre itself
+    tips = [p for p in robot.points if p.role.endswith("_tip")]
+    idx = [robot.point_index(p.name) for p in tips]
+    pos, jac = kin.attached(robot.home, kin.point_links[idx], kin.point_offsets[idx])
+    d = pos[0] - centre
+    unit = d / np.linalg.norm(d, axis=1, keepdims=True)
+    names = joints if joints is not None else [n for n in robot.actuated if not n.startswith("lwr4_")]
+    out = np.zeros(robot.dof)
+    for name in names:
+        j = robot.actuated.index(name)
+        if moves_palm[j]:
+            continue
+        col = jac[0][:, :, j]  # (tips, 3)
+        radial = np.einsum("pi,pi->p", unit, col)
+        moved = np.linalg.norm(col, axis=1).sum()
+        if moved < 1e-9 or abs(radial.sum()) < SPREAD_RATIO * moved:
+            continue
+        out[j] = -np.sign(radial.sum())
+    return out
 
 
 def joint_mapping(human: Encoding, human_q: np.ndarray, human_model: RobotModel, robot: RobotModel,

@@ -124,6 +124,52 @@ def place_base(robot: RobotModel, human: Encoding, table_height: float) -> np.nd
     return base
 
 
+def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, profile: TransferProfile) -> np.ndarray:
+    """The initial trajectory: the arm carries the grasp centre and the palm's normal along the human's with
+    the hand open, and the grasp at the end is the fingertip mapping's (started from there)."""
+    from ._ik import track
+    from .baselines import _grasp_centre
+
+    kin = Kinematics(model)
+    gl, go = _grasp_centre(model)
+    palm = model.point_index("palm_center")
+    pl, po = kin.point_links[palm], kin.point_offsets[palm]
+    gc_h = human.grasp_centre
+    n_h = gc_h - human.points[:, human.point_names.index("palm_center")]
+    n_h /= np.linalg.norm(n_h, axis=1, keepdims=True)
+    c_r = kin.attached(model.home, [gl, pl], [go, po], jacobian=False)[0][0]
+    depth = float(np.linalg.norm(c_r[0] - c_r[1]))
+    hand = np.array([j for j in range(model.dof) if j not in set(arm_joints(model).tolist())], dtype=int)
+    fixed = np.full((len(gc_h), model.dof), np.nan)
+    fixed[:, hand] = model.home[hand]
+    carry = track(model, kin, np.array([gl, pl]), np.vstack([go, po]), np.stack([gc_h, gc_h - depth * n_h], axis=1),
+                  np.array([1.0, 1.0]), model.home, base_pose=base, fixed=fixed)
+    grasp = fingertip_mapping(human.select(list(human.point_names)).__class__(
+        human.t[-1:], human.point_names, human.uvp[-1:], human.points[-1:], human.coverage[-1:],
+        human.grasp_centre[-1:], human.flagged[-1:]), pairs, model, base, q0=carry[-1])[0]
+    s = np.linspace(0.0, 1.0, len(carry))
+    start = max(0.0, profile.finger_free_after - 0.25)
+    u = np.clip((s - start) / max(1.0 - start, 1e-9), 0.0, 1.0)
+    blend = (u**3 * (10 - 15 * u + 6 * u**2))[:, None]
+    return carry + blend * (grasp - carry[-1])
+
+
+def _preshaped(model: RobotModel, q: np.ndarray, profile: TransferProfile) -> np.ndarray:
+    """The naive transfer with the hand held at its home (open) posture during the reach, closing onto the
+    mapped grasp only after ``profile.finger_free_after`` of the motion (minimum-jerk blend): a robot hand
+    bigger than the human's would otherwise sweep its fingers through the object on the way."""
+    hand = np.array([j for j in range(model.dof) if j not in set(arm_joints(model).tolist())], dtype=int)
+    if not len(hand):
+        return q
+    s = np.linspace(0.0, 1.0, len(q))
+    start = max(0.0, profile.finger_free_after - 0.25)
+    u = np.clip((s - start) / max(1.0 - start, 1e-9), 0.0, 1.0)
+    blend = (u**3 * (10 - 15 * u + 6 * u**2))[:, None]
+    out = q.copy()
+    out[:, hand] = model.home[hand] + blend * (q[-1, hand] - model.home[hand])
+    return out
+
+
 def _schedule(profile: TransferProfile, steps: int) -> np.ndarray:
     s = np.linspace(0.0, 1.0, steps)
     return profile.floor + (1.0 - profile.floor) * s**profile.ramp
@@ -252,7 +298,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     pairs = point_pairs(demo.model(), model, profile.kinds)
     table = (demo.object_from_world() @ np.array([0.0, 0.0, demo.table_z, 1.0]))[2]
     base = place_base(model, human, table) if object_from_base is None else np.asarray(object_from_base, float)
-    init = fingertip_mapping(human, pairs, model, base)
+    init = _naive_init(model, human, pairs, base, profile)
     kin = Kinematics(model)
     robot_points = [p.robot for p in pairs]
     target = human.select([p.human for p in pairs])
@@ -277,10 +323,20 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         return obstacle_from_mesh(m, inv)
 
     if profile.collision > 0:
-        obj = CollisionMap(model, [local(mesh)], safe_distance=profile.safe_distance, links=rigid_links(model))
+        rigid = rigid_links(model)
+        obj_obstacle = local(mesh)
+        obj = CollisionMap(model, [obj_obstacle], safe_distance=profile.safe_distance, links=rigid)
         tasks.append(Task(obj, rho=profile.collision, target=np.zeros(obj.dim), name="collision_object"))
+        # The fingers keep off the object during the reach and may touch it once the grasp closes.
+        fingers = [n for n in model.link_names if n not in rigid]
+        if fingers:
+            fmap = CollisionMap(model, [obj_obstacle], safe_distance=profile.finger_safe_distance, links=fingers,
+                                collision=obj.cm)
+            early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
+            tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         if obstacles:
-            obs = CollisionMap(model, [local(m) for m in obstacles], safe_distance=profile.safe_distance)
+            obs = CollisionMap(model, [local(m) for m in obstacles], safe_distance=profile.safe_distance,
+                               collision=obj.cm)
             tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
     if profile.force_closure > 0:
         fc = ForceClosureMap(model, field_, robot_points, mu=profile.mu, kinematics=kin, base_pose=base)

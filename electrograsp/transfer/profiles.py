@@ -33,7 +33,8 @@ class TransferProfile:
     coverage_scale: float = 1.0  # target = human coverage x this (the robot's proxy is not the human's)
     collision: float = 1e-2  # rho of the reciprocal-distance collision hinge, every step
     safe_distance: float = 0.02  # [m] hinge distance of the arm and palm to the object and obstacles
-    finger_safe_distance: float = 0.01  # [m] hinge distance of the fingers to obstacles (not the object)
+    finger_safe_distance: float = 0.01  # [m] hinge distance of the fingers to obstacles, and to the object early on
+    finger_free_after: float = 0.85  # fraction of the motion after which the fingers may touch the object
     force_closure: float = 0.0  # rho of the final-step force-closure task (0: none)
     force_closure_target: float = 0.05  # smooth quality asked for
     mu: float = 0.5  # friction of the force-closure task

@@ -1,0 +1,375 @@
+"""The paper's experiments (section VI, Figs. 8, 10-12) as data, and the machinery the numbered examples share.
+
+An :class:`Experiment` is a bundled session (``eg/data/sessions``), a robot, a target object, a transfer
+profile and optionally an obstacle. A trial perturbs the object's pose on the table (seeded: up to
+``POSE_XY_M`` and ``POSE_YAW_DEG``), plans with one method (the electrostatic transfer, or a baseline:
+fingertip-position or joint-to-joint mapping, the paper's section II-B), smooths with ruckig and
+verifies in PyBullet (close, lift, hold, shake). The robot's base stays where it was placed for the
+nominal pose; the planner is told the perturbed pose (as a perception system would).
+
+Private to ``eg/`` (it loads sessions through :mod:`capture`, which the core never imports).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger("eg.experiments")
+
+DATA = Path(__file__).resolve().parent / "data"
+#: Object pose perturbation of the trials: translation on the table within this radius [m], yaw within this [deg].
+POSE_XY_M = 0.02
+POSE_YAW_DEG = 15.0
+#: Bake of each target object: grid nodes per axis (quick runs use the coarse one).
+BAKE_RESOLUTION, BAKE_RESOLUTION_QUICK = 48, 32
+#: The smoothed plan (1 ms samples) is handed to the simulator every this many samples.
+SIM_DECIMATE = 4
+#: Methods compared.
+METHODS = ("electrostatic", "fingertip", "joint")
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment of the report."""
+
+    name: str  # row label
+    session: str  # bundled session (eg/data/sessions/<session>)
+    robot: str  # robot name (robots/)
+    target: str | None = None  # target object (library name); None: the session's own (reconstructed) object
+    profile: str = "paper"  # transfer profile (electrograsp.transfer.PROFILES)
+    obstacle: bool = False  # put a box across the demonstrated approach
+    figure: str = ""  # the paper's figure it reproduces
+    methods: tuple[str, ...] = METHODS  # methods run
+
+
+EXPERIMENTS: tuple[Experiment, ...] = (
+    Experiment("spray bottle, SDH", "spray_bottle", "lwr4_sdh", figure="Fig. 10"),
+    Experiment("spray bottle, Shadow", "spray_bottle", "lwr4_shadow", figure="Fig. 10"),
+    Experiment("spray bottle, Metamorphic", "spray_bottle", "lwr4_metamorphic", figure="Fig. 10"),
+    Experiment("bottle to can, SDH", "spray_bottle", "lwr4_sdh", target="soda_can", figure="Fig. 11"),
+    Experiment("sphere two-finger, SDH", "sphere_two_finger", "lwr4_sdh", target="sphere", profile="two_finger",
+               figure="Fig. 8"),
+    Experiment("sphere three-finger, SDH", "sphere_three_finger", "lwr4_sdh", target="sphere",
+               profile="three_finger", figure="Fig. 8"),
+    Experiment("obstacle, force closure, SDH", "spray_bottle", "lwr4_sdh", profile="stable", obstacle=True,
+               figure="Fig. 12"),
+    Experiment("obstacle, precision, SDH", "spray_bottle", "lwr4_sdh", profile="precision", obstacle=True,
+               figure="Fig. 12", methods=("electrostatic", "fingertip")),
+)
+
+
+@dataclass
+class Context:
+    """What the trials of a run share (loaded once per process)."""
+
+    out: Path
+    quick: bool = False
+    cache: Path | None = None
+    sessions: dict = field(default_factory=dict)
+    fields: dict = field(default_factory=dict)
+    encodings: dict = field(default_factory=dict)
+
+    def session(self, name: str):
+        from capture.session import load_session
+
+        if name not in self.sessions:
+            self.sessions[name] = load_session(DATA / "sessions" / name)
+        return self.sessions[name]
+
+    def field(self, key: str, mesh):
+        from electrograsp.electrostatics import BakeParams, charge
+
+        if key not in self.fields:
+            res = BAKE_RESOLUTION_QUICK if self.quick else BAKE_RESOLUTION
+            cache = self.cache if self.cache is not None else True
+            self.fields[key] = charge(mesh, cache=cache).bake(params=BakeParams(resolution=res), cache=cache)
+        return self.fields[key]
+
+
+def target_mesh(ctx: Context, exp: Experiment):
+    """The object the robot grasps (object frame) and the session it was demonstrated in."""
+    from electrograsp.objects import named
+
+    s = ctx.session(exp.session)
+    return (s.object_mesh.copy(), f"session:{exp.session}") if exp.target is None else (named(exp.target),
+                                                                                         exp.target)
+
+
+def perturbation(seed: int) -> np.ndarray:
+    """A seeded table-plane rigid motion (4, 4): translation within POSE_XY_M, yaw within POSE_YAW_DEG."""
+    rng = np.random.default_rng([seed, 7])
+    r = POSE_XY_M * np.sqrt(rng.uniform())
+    a = rng.uniform(0, 2 * np.pi)
+    yaw = np.radians(rng.uniform(-POSE_YAW_DEG, POSE_YAW_DEG))
+    t = np.eye(4)
+    t[:2, :2] = [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]]
+    t[:2, 3] = [r * np.cos(a), r * np.sin(a)]
+    return t
+
+
+def obstacle_box(human_centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A box (extents [m], pose in the object frame) standing on the table across the demonstrated
+    approach, halfway between where the hand started and the object."""
+    start = human_centre[0]
+    mid = 0.5 * start
+    d = start[:2] / max(np.linalg.norm(start[:2]), 1e-9)
+    ext = np.array([0.03, 0.22, 0.16])
+    pose = np.eye(4)
+    yaw = np.arctan2(d[1], d[0])
+    pose[:2, :2] = [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]]
+    pose[:3, 3] = [mid[0], mid[1], ext[2] / 2]
+    return ext, pose
+
+
+def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: bool = False) -> dict:
+    """Plan with ``method`` for one perturbed pose and verify; returns the trial's record."""
+    import trimesh
+
+    from electrograsp import robots
+    from electrograsp.planning import Limits, smooth
+    from electrograsp.sim._scene import Obstacle
+    from electrograsp.sim.verify import VerifyParams, verify_grasp
+    from electrograsp.transfer import (
+        closing_direction,
+        encode,
+        encode_demonstration,
+        fingertip_mapping,
+        joint_mapping,
+        place_base,
+        plan_transfer,
+        point_pairs,
+        profile,
+    )
+    from electrograsp.transfer.plan import SMOOTH_CYCLE, SMOOTH_KNOTS, SMOOTH_SPEED, _angle
+
+    t0 = time.perf_counter()
+    session = ctx.session(exp.session)
+    demo = session.demonstration()
+    prof = profile(exp.profile, **({"T": 40, "max_iterations": 20} if ctx.quick else {"T": 60, "max_iterations": 30}))
+    steps = prof.T + 1
+    key = (exp.session, steps)
+    if key not in ctx.encodings:  # the demonstration in its own object's field
+        ctx.encodings[key] = encode_demonstration(demo, ctx.field(f"session:{exp.session}", session.object_mesh),
+                                                  steps)
+    human, qh = ctx.encodings[key]
+    mesh, mesh_key = target_mesh(ctx, exp)
+    fld = ctx.field(mesh_key, mesh)
+    model = robots.load(exp.robot)
+    table = (demo.object_from_world() @ np.array([0.0, 0.0, 0.0, 1.0]))[2]
+    base_nominal = place_base(model, human, table)  # object_from_base for the nominal object pose
+    world_from_object = demo.world_from_object
+    base_world = world_from_object @ base_nominal
+    # The object moved on the table (about its own vertical axis): the robot stays.
+    delta = perturbation(seed)
+    world_obj = world_from_object.copy()
+    world_obj[:3, :3] = delta[:3, :3] @ world_obj[:3, :3]
+    world_obj[:2, 3] += delta[:2, 3]
+    object_from_base = np.linalg.inv(world_obj) @ base_world
+    obstacles_obj = []
+    obstacles_world = []
+    if exp.obstacle:
+        ext, pose = obstacle_box(human.grasp_centre)
+        box = trimesh.creation.box(extents=ext)
+        box.apply_transform(pose)
+        obstacles_obj.append(box)
+        obstacles_world.append(Obstacle.box(ext, world_from_object @ pose) if hasattr(Obstacle, "box")
+                               else Obstacle(mesh=box.copy().apply_transform(world_from_object)))
+    pairs = point_pairs(demo.model(), model, prof.kinds)
+    info: dict = {}
+    if method == "electrostatic":
+        plan = plan_transfer(demo, model, fld, prof, object_mesh=mesh, obstacles=obstacles_obj,
+                             object_from_base=object_from_base, human=human)
+        q, sq = plan.q, plan.smooth_q
+        info = plan.aico
+    else:
+        if method == "fingertip":
+            q = fingertip_mapping(human, pairs, model, object_from_base)
+        elif method == "joint":
+            q = joint_mapping(human, qh, demo.model(), model, object_from_base)
+        else:
+            raise ValueError(f"unknown method {method!r}")
+        stride = max(1, prof.T // SMOOTH_KNOTS)
+        keep = np.unique(np.r_[np.arange(0, steps, stride), steps - 1])
+        sq = np.asarray(smooth(q[keep], Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE).q)
+    plan_s = time.perf_counter() - t0
+    final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
+                   points=[p.robot for p in pairs])
+    err = _angle(final.uvp[0], human.select([p.human for p in pairs]).uvp[-1])
+    vparams = VerifyParams(render=render, video=render) if render else VerifyParams()
+    out_dir = ctx.out / "runs" / _slug(f"{exp.name} {method} {seed}") if render else None
+    t1 = time.perf_counter()
+    res = verify_grasp(model, sq[::SIM_DECIMATE], SMOOTH_CYCLE * SIM_DECIMATE, mesh, world_obj, base_world,
+                       obstacles=obstacles_world, params=vparams, out_dir=out_dir,
+                       close_direction=closing_direction(model),
+                       cache_dir=(ctx.cache / "vhacd") if ctx.cache else None)
+    record = {"experiment": exp.name, "method": method, "seed": seed, "success": bool(res.success),
+              "reason": res.reason, "final_uv_error_median_rad": float(np.median(err)),
+              "final_uv_error_rad": err.tolist(), "planning_s": plan_s, "verify_s": time.perf_counter() - t1,
+              "planner": info, "verify": res.to_dict()}
+    return record
+
+
+def _slug(text: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in text.lower()).strip("_")
+
+
+def aggregate(records: list[dict]) -> list[dict]:
+    """One row per (experiment, method): success rate, median uv error, planning time, collisions."""
+    rows = []
+    keys = []
+    for r in records:
+        k = (r["experiment"], r["method"])
+        if k not in keys:
+            keys.append(k)
+    for exp, method in keys:
+        rs = [r for r in records if r["experiment"] == exp and r["method"] == method]
+        collided = [bool((r["verify"].get("collision") or {}).get("collided", False)) for r in rs]
+        rows.append({"experiment": exp, "method": method, "trials": len(rs),
+                     "success_rate": float(np.mean([r["success"] for r in rs])),
+                     "final_uv_error_median_rad": float(np.median([r["final_uv_error_median_rad"] for r in rs])),
+                     "planning_s_median": float(np.median([r["planning_s"] for r in rs])),
+                     "collisions": int(np.sum(collided)),
+                     "epsilon_median": _median([r["verify"].get("epsilon") for r in rs])})
+    return rows
+
+
+def _median(values) -> float | None:
+    v = [x for x in values if x is not None and np.isfinite(x)]
+    return float(np.median(v)) if v else None
+
+
+def write_report(out: Path, records: list[dict], meta: dict) -> tuple[Path, Path]:
+    """``report.json`` (every trial and the table) and ``report.md`` (the table, figures, videos), atomically."""
+    from electrograsp._cache import atomic_write_bytes
+
+    rows = aggregate(records)
+    data = {"meta": meta, "table": rows, "trials": records}
+    jpath = out / "report.json"
+    atomic_write_bytes(jpath, json.dumps(data, indent=1, default=_json_default).encode())
+    lines = ["# electrograsp: transfer experiments", "",
+             f"Generated by `{meta.get('command', 'electrograsp demo')}` on {meta.get('date', '')}; "
+             f"{meta.get('seeds')} seeds per experiment (object pose perturbed by up to {POSE_XY_M * 100:.0f} cm and "
+             f"{POSE_YAW_DEG:.0f} deg); every number below comes from `report.json` of this run.", "",
+             "| experiment | method | trials | success | final (u, v) error median [rad] | planning [s] | collisions "
+             "| epsilon median |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        eps = "-" if r["epsilon_median"] is None else f"{r['epsilon_median']:.3f}"
+        lines.append(f"| {r['experiment']} | {r['method']} | {r['trials']} | {100 * r['success_rate']:.0f} % | "
+                     f"{r['final_uv_error_median_rad']:.3f} | {r['planning_s_median']:.1f} | {r['collisions']} "
+                     f"| {eps} |")
+    media = meta.get("media", {})
+    if media:
+        lines += ["", "## Runs rendered (seed 0, electrostatic transfer)", ""]
+        for name, files in media.items():
+            links = ", ".join(f"[{Path(f).name}]({Path(f).relative_to(out)})" for f in files)
+            lines.append(f"- {name}: {links}")
+    lines += ["", "Methods: `electrostatic` (this toolkit: AICO on electric coordinates and coverage), `fingertip` "
+              "(fingertip positions mapped, section II-B), `joint` (joint-to-joint mapping, section II-B).", ""]
+    mpath = out / "report.md"
+    atomic_write_bytes(mpath, "\n".join(lines).encode())
+    return mpath, jpath
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    return str(o)
+
+
+__all__ = ["EXPERIMENTS", "METHODS", "Context", "Experiment", "aggregate", "obstacle_box", "perturbation",
+           "run_all", "run_trial", "target_mesh", "write_report"]
+
+
+def _worker(args):
+    """One trial in a pool worker (each process keeps its own Context: sessions and fields load once)."""
+    global _CTX
+    out, quick, cache, exp, method, seed, render = args
+    if "_CTX" not in globals() or _CTX.out != out:
+        _CTX = Context(out=out, quick=quick, cache=cache)
+    try:
+        return run_trial(_CTX, exp, method, seed, render=render)
+    except Exception as exc:  # noqa: BLE001 - a failed trial is a row of the report, not a crash of the run
+        log.exception("trial %s / %s / %d failed", exp.name, method, seed)
+        return {"experiment": exp.name, "method": method, "seed": seed, "success": False,
+                "reason": f"error: {type(exc).__name__}: {exc}", "final_uv_error_median_rad": float("nan"),
+                "final_uv_error_rad": [], "planning_s": float("nan"), "verify_s": float("nan"), "planner": {},
+                "verify": {}}
+
+
+def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool = False, workers: int = 2,
+            cache: Path | None = None, progress=None) -> list[dict]:
+    """Every (experiment, method, seed) trial, in ``workers`` processes; seed 0 of the electrostatic transfer
+    of each experiment is rendered (frames and an MP4 under ``out/runs``)."""
+    import multiprocessing as mp
+
+    jobs = [(out, quick, cache, exp, method, seed, method == "electrostatic" and seed == 0)
+            for exp in experiments for method in exp.methods for seed in range(seeds)]
+    records = []
+    if workers <= 1:
+        for k, job in enumerate(jobs):
+            records.append(_worker(job))
+            if progress:
+                progress(k + 1, len(jobs))
+        return records
+    with mp.get_context("spawn").Pool(workers) as pool:
+        for k, rec in enumerate(pool.imap(_worker, jobs)):
+            records.append(rec)
+            if progress:
+                progress(k + 1, len(jobs))
+    return records
+
+
+def example_main(argv, experiments, doc: str, *, name: str) -> int:
+    """The command line every experiment example shares: run, write ``report.md``/``report.json`` in ``-o``."""
+    import argparse
+    import datetime
+    import os
+    import sys
+
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("-o", "--out", type=Path, default=Path("out") / name,
+                        help=f"output folder (default out/{name})")
+    parser.add_argument("--quick", action="store_true", help="one seed, coarse grids, the first experiment or two")
+    parser.add_argument("--seeds", type=int, default=None, help="object poses per experiment (default 10; quick 1)")
+    parser.add_argument("--workers", type=int, default=None, help="processes (default: 2, quick: 1)")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    seeds = args.seeds or (1 if args.quick else 10)
+    workers = args.workers or (1 if args.quick else min(2, os.cpu_count() or 1))
+    exps = [e for e in experiments][: 2 if args.quick else None]
+    if args.quick:
+        exps = [Experiment(e.name, e.session, e.robot, e.target, e.profile, e.obstacle, e.figure,
+                           e.methods[:2]) for e in exps]
+    args.out.mkdir(parents=True, exist_ok=True)
+    cache = Path(os.environ.get("ELECTROGRASP_CACHE", Path(".cache") / "electrograsp"))
+    t0 = time.perf_counter()
+
+    def progress(done: int, total: int) -> None:
+        print(f"\r{name}: trial {done}/{total}", end="", file=sys.stderr, flush=True)
+
+    records = run_all(args.out, experiments=exps, seeds=seeds, quick=args.quick, workers=workers, cache=cache,
+                      progress=progress)
+    print(file=sys.stderr)
+    media = {}
+    for r in records:
+        if r["method"] == "electrostatic" and r["seed"] == 0 and r.get("verify", {}).get("video"):
+            media[r["experiment"]] = [r["verify"]["video"]] + list(r["verify"].get("frames", []))[-1:]
+    meta = {"command": " ".join(["python", f"eg/{name}.py", *(argv or sys.argv[1:])]),
+            "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "seeds": seeds,
+            "quick": args.quick, "workers": workers, "seconds": time.perf_counter() - t0, "media": media}
+    md, js = write_report(args.out, records, meta)
+    for row in aggregate(records):
+        print(f"{row['experiment']:32s} {row['method']:13s} success {100 * row['success_rate']:5.1f} %  "
+              f"(u, v) error {row['final_uv_error_median_rad']:.3f} rad")
+    print(f"report: {md} ({js}), {meta['seconds']:.0f} s")
+    return 0
