@@ -85,6 +85,31 @@ class RecordingBus(can.BusABC):
         return msg, False
 
 
+#: Largest channel number a log format stores (BLF: an unsigned 16-bit field).
+MAX_LOG_CHANNEL = 0xFFFF
+
+
+class _PortableChannel(can.Listener):
+    """Passes frames to a log writer with a channel number every format can store: python-can turns a
+    channel name into the number at its end (``test-4f21987654`` -> 21987654), which overflows BLF's 16-bit
+    channel field; such frames are logged on channel 0 (one bus per log: nothing is lost)."""
+
+    def __init__(self, writer: can.Listener) -> None:
+        self.writer = writer
+
+    def on_message_received(self, msg: can.Message) -> None:
+        from can.util import channel2int
+
+        number = channel2int(msg.channel) if msg.channel is not None else None
+        if msg.channel is not None and not (number is not None and 0 <= number <= MAX_LOG_CHANNEL):
+            msg = copy.copy(msg)
+            msg.channel = 0
+        self.writer.on_message_received(msg)
+
+    def stop(self) -> None:
+        self.writer.stop()
+
+
 def _finish(writer: can.Listener, tmp: Path, path: Path) -> None:
     writer.stop()
     os.replace(tmp, path)
@@ -97,7 +122,7 @@ def record(bus: can.BusABC, path: str | os.PathLike) -> Iterator[RecordingBus]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _temporary(path)
-    writer = can.Logger(tmp)
+    writer = _PortableChannel(can.Logger(tmp))
     recording = RecordingBus(bus, writer)
     try:
         yield recording
@@ -116,7 +141,7 @@ def tap(config: BusConfig, path: str | os.PathLike) -> Iterator[can.BusABC]:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _temporary(path)
     with open_bus(config) as sniffer:
-        writer = can.Logger(tmp)
+        writer = _PortableChannel(can.Logger(tmp))
         notifier = can.Notifier(sniffer, [], timeout=NOTIFIER_POLL_S)
         notifier.add_listener(writer)
         try:
