@@ -217,7 +217,7 @@ def _hand_devices(cfg: DryRunConfig, model, kind: str, joints: list[str], q0: np
                 stack.enter_context(MockDrives(mock_bus, config=DriveConfig(robot=hand_robot)))
             dev = stack.enter_context(Cia402Master(recorded, MasterConfig(robot=hand_robot)))
             dev.start()
-            names = list(dev.joints)
+            names = list(dev.joints.names)
         missing = [n for n in names if n not in joints]
         if missing:
             raise InvalidInputError(f"the hand driver's joints {missing} are not in the plan ({joints})")

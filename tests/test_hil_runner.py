@@ -1,0 +1,79 @@
+"""Dry runs end to end on loopback: a short smoothed plan over FRI (mock KRC process) and CAN (mock hand)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from electrograsp import robots
+from electrograsp.cli import main
+from electrograsp.planning import Limits, smooth
+from electrograsp.transfer import Encoding, TransferPlan
+from hil.runner import DryRunConfig, dry_run, replay
+
+#: A slow FRI cycle keeps the test robust on a loaded machine (the benchmark measures 1 ms).
+CYCLE_S = 0.01
+
+
+def _encoding(t: np.ndarray, names: tuple[str, ...]) -> Encoding:
+    s, p = len(t), len(names)
+    return Encoding(t, names, np.zeros((s, p, 3)), np.zeros((s, p, 3)), np.zeros(s), np.zeros((s, 3)),
+                    np.zeros((s, p), bool))
+
+
+@pytest.fixture(scope="module", params=["lwr4_sdh", "lwr4_metamorphic"])
+def plan_file(request, tmp_path_factory):
+    """A 1-2 s plan: the arm turns its first joint by 0.1 rad, the hand closes a little."""
+    model = robots.load(request.param)
+    goal = model.home.copy()
+    goal[0] += 0.1
+    hand = [j for j, n in enumerate(model.actuated) if not n.startswith("lwr4_")]
+    goal[hand] = np.clip(goal[hand] + 0.15, model.lower[hand], model.upper[hand])
+    knots = np.stack([model.home, 0.5 * (model.home + goal), goal])
+    traj = smooth(knots, Limits.from_model(model, scale=0.5), cycle=0.001)
+    t = np.array([0.0, 1.0, 2.0])
+    plan = TransferPlan(model.name, "test", "none", t, knots, knots, np.eye(4), (), _encoding(t, ()),
+                        _encoding(t, ()), {}, np.asarray(traj.t), np.asarray(traj.q))
+    path = tmp_path_factory.mktemp("plan") / "plan.npz"
+    plan.save(path)
+    return path, model
+
+
+def test_dry_run_streams_arm_and_hand_and_records_everything(plan_file, tmp_path):
+    path, model = plan_file
+    report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S))
+    assert report.ok, (report.arm_reason, report.hand_reason)
+    fri = report.stats["fri"]
+    assert fri["cycles_in_cmd"] > 0.9 / CYCLE_S  # the whole plan was commanded
+    assert report.stats["arm_tracking_error_rad"]["max"] < 0.05  # the servo model lags but follows
+    assert report.stats["hand"]["cycles"] > 10
+    assert report.stats["hand"]["tracking_error_rad"]["final"] < 0.05  # the hand reached the plan's end
+    for key in ("fri_records", "fri_pcap", "hand_blf", "plot"):
+        assert (tmp_path / report.files[key].split("/")[-1]).exists()
+    back = replay(tmp_path)
+    assert back["fri_cycles"] == fri["cycles"] and back["can_frames"] > 0
+    if model.name == "lwr4_sdh":
+        assert set(back["can_ids"]) == {"0x2a", "0x2b"}  # SDH ASCII over CAN ids 42 and 43
+
+
+def test_dry_run_and_replay_from_the_command_line(plan_file, tmp_path, capsys):
+    path, model = plan_file
+    if model.name != "lwr4_sdh":
+        pytest.skip("one robot is enough for the command line")
+    out = tmp_path / "run"
+    status = main(["hil", "dry-run", str(path), "--cycle-ms", str(1e3 * CYCLE_S), "-o", str(out), "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert status == 0 and data["ok"]
+    assert main(["hil", "replay", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["fri_cycles"] == data["stats"]["fri"]["cycles"]
+
+
+def test_bad_configs_are_refused():
+    from electrograsp.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="cycle_s"):
+        DryRunConfig(cycle_s=0.0001)
+    with pytest.raises(ConfigError, match="handshake"):
+        DryRunConfig(handshake="telnet")
