@@ -77,3 +77,29 @@ def test_bad_configs_are_refused():
         DryRunConfig(cycle_s=0.0001)
     with pytest.raises(ConfigError, match="handshake"):
         DryRunConfig(handshake="telnet")
+
+
+def test_a_hand_that_stops_answering_holds_the_arm(plan_file, tmp_path, monkeypatch):
+    """The watchdog path: the hand's stream fails mid-plan -> the FRI remote's e-stop -> a safe hold."""
+    import hil.runner as runner
+
+    path, model = plan_file
+    if model.name != "lwr4_sdh":
+        pytest.skip("one hand is enough")
+    original = runner._Hand.run
+
+    def failing(self, device, order):
+        self.start.wait(timeout=30.0)
+        self.failed = "ReplyTimeoutError: the hand did not answer (injected)"
+
+    monkeypatch.setattr(runner._Hand, "run", failing)
+    report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S))
+    monkeypatch.setattr(runner._Hand, "run", original)
+    assert not report.ok and not report.hand_ok and "injected" in report.hand_reason
+    assert report.arm_status == "safety_hold"
+    # held, never a jump: the commanded positions move less per cycle than the velocity limit allows
+    from hil.fri import load_records
+
+    rec = load_records(tmp_path / "fri_records.npz")[0]
+    step = np.abs(np.diff(rec["commanded"], axis=0)).max()
+    assert step <= robots.load("kuka_lwr4").velocity.max() * CYCLE_S * 1.05
