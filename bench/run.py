@@ -134,7 +134,7 @@ def main(argv=None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S",
                         stream=sys.stderr)
     if not args.verbose:
-        for name in ("electrograsp", "bempp"):  # bempp logs every assembly step at INFO
+        for name in ("electrograsp", "capture", "hil", "bempp"):  # bempp logs every assembly step at INFO
             logging.getLogger(name).setLevel(logging.WARNING)
     ctx = Context(out=args.out, quick=args.quick, seed=args.seed, max_seconds=args.max_seconds)
     ctx.out.mkdir(parents=True, exist_ok=True)
