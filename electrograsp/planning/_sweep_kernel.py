@@ -80,6 +80,78 @@ def _lu_solve(k: np.ndarray, b: np.ndarray, rcond_min: float) -> tuple[np.ndarra
 
 
 @njit(**_JIT)
+def _lu_inplace(lu: np.ndarray, x: np.ndarray, rcond_min: float) -> int:
+    """:func:`_lu_solve` overwriting ``lu`` (the matrix) and ``x`` (right-hand sides -> solution)."""
+    d = lu.shape[0]
+    c = x.shape[1]
+    for i in range(d):
+        for j in range(d):
+            if not np.isfinite(lu[i, j]):
+                return NONFINITE
+    big = 0.0
+    small = np.inf
+    for col in range(d):
+        piv = col
+        best = abs(lu[col, col])
+        for r in range(col + 1, d):
+            v = abs(lu[r, col])
+            if v > best:
+                best = v
+                piv = r
+        if piv != col:
+            for j in range(d):
+                tmp = lu[col, j]
+                lu[col, j] = lu[piv, j]
+                lu[piv, j] = tmp
+            for j in range(c):
+                tmp = x[col, j]
+                x[col, j] = x[piv, j]
+                x[piv, j] = tmp
+        big = max(big, best)
+        small = min(small, best)
+        if best == 0.0:
+            return SINGULAR
+        inv = 1.0 / lu[col, col]
+        for r in range(col + 1, d):
+            f = lu[r, col] * inv
+            if f != 0.0:
+                lu[r, col] = f
+                for j in range(col + 1, d):
+                    lu[r, j] -= f * lu[col, j]
+                for j in range(c):
+                    x[r, j] -= f * x[col, j]
+    if small <= rcond_min * big:
+        return SINGULAR
+    for col in range(d - 1, -1, -1):
+        inv = 1.0 / lu[col, col]
+        for j in range(c):
+            acc = x[col, j]
+            for r in range(col + 1, d):
+                acc -= lu[col, r] * x[r, j]
+            x[col, j] = acc * inv
+    for i in range(d):
+        for j in range(c):
+            if not np.isfinite(x[i, j]):
+                return NONFINITE
+    return OK
+
+
+@njit(**_JIT)
+def _eye_plus_mm(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = I + a @ b (square), by loops into a preallocated buffer."""
+    n, k = a.shape
+    m = b.shape[1]
+    for i in range(n):
+        for j in range(m):
+            out[i, j] = 1.0 if i == j else 0.0
+        for p in range(k):
+            aip = a[i, p]
+            if aip != 0.0:
+                for j in range(m):
+                    out[i, j] += aip * b[p, j]
+
+
+@njit(**_JIT)
 def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a @ b by loops: for these small matrices faster than a BLAS call (its overhead is ~1 us)."""
     n, k = a.shape
@@ -123,7 +195,6 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
     forward message on without a solve (a final-step task leaves T - 1 such steps).
     """
     steps, d = x.shape
-    eye = np.eye(d)
     at = np.ascontiguousarray(a.T)
     active = np.zeros(steps, dtype=np.bool_)
     for t in range(steps):
@@ -138,15 +209,17 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
     m[1] = _mv(a, x[0])
     pm[1] = cov
     rhs = np.empty((d, d + 1))
+    work = np.empty((d, d))
     for t in range(1, steps - 1):
         if active[t]:
             rhs[:, 0] = m[t] + _mv(pm[t], r_vec[t])
             rhs[:, 1:] = pm[t]
-            gain, status = _lu_solve(eye + _mm(pm[t], r_mat[t]), rhs, rcond_min)
+            _eye_plus_mm(pm[t], r_mat[t], work)
+            status = _lu_inplace(work, rhs, rcond_min)
             if status != OK:
                 return x, status, 0, t
-            mu = np.ascontiguousarray(gain[:, 0])
-            pp = np.ascontiguousarray(gain[:, 1:])
+            mu = np.ascontiguousarray(rhs[:, 0])
+            pp = np.ascontiguousarray(rhs[:, 1:])
         else:
             mu = m[t]
             pp = pm[t]
@@ -160,11 +233,16 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
     v = np.zeros((steps, d))
     vm = np.zeros((steps, d, d))
     rhs2 = np.empty((d, d + 1))
+    lm = np.empty((d, d))
     for t in range(steps - 1, 1, -1):
-        lm = vm[t] + r_mat[t]
+        for i in range(d):
+            for j in range(d):
+                lm[i, j] = vm[t, i, j] + r_mat[t, i, j]
+            rhs2[i, d] = v[t, i] + r_vec[t, i]
         rhs2[:, :d] = lm
-        rhs2[:, d] = v[t] + r_vec[t]
-        sol, status = _lu_solve(eye + _mm(lm, cov), rhs2, rcond_min)
+        _eye_plus_mm(lm, cov, work)
+        status = _lu_inplace(work, rhs2, rcond_min)
+        sol = rhs2
         if status != OK:
             return x, status, 1, t
         if identity_a:
@@ -176,11 +254,18 @@ def sweep(x: np.ndarray, r_mat: np.ndarray, r_vec: np.ndarray, a: np.ndarray, co
         vm[t - 1] = _sym(nxt)
     out = x.copy()
     rhs3 = np.empty((d, 1))
+    mm = np.empty((d, d))
+    hv = np.empty(d)
     for t in range(1, steps):
-        mm = vm[t] + r_mat[t] + damp * eye
-        rhs3[:, 0] = m[t] + _mv(pm[t], v[t] + r_vec[t] + lam_scaled * x[t])
-        sol, status = _lu_solve(eye + _mm(pm[t], mm), rhs3, rcond_min)
+        for i in range(d):
+            for j in range(d):
+                mm[i, j] = vm[t, i, j] + r_mat[t, i, j]
+            mm[i, i] += damp
+            hv[i] = v[t, i] + r_vec[t, i] + lam_scaled * x[t, i]
+        rhs3[:, 0] = m[t] + _mv(pm[t], hv)
+        _eye_plus_mm(pm[t], mm, work)
+        status = _lu_inplace(work, rhs3, rcond_min)
         if status != OK:
             return x, status, 2, t
-        out[t] = sol[:, 0]
+        out[t] = rhs3[:, 0]
     return out, OK, 0, 0
