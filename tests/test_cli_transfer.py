@@ -1,0 +1,36 @@
+"""``electrograsp transfer SESSION ... -o plan.npz``, then ``electrograsp verify plan.npz --json``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from electrograsp.cli import EXIT_ERROR, main
+from electrograsp.transfer import load_plan
+
+SESSION = Path(__file__).resolve().parents[1] / "eg" / "data" / "sessions" / "sphere_two_finger"
+
+
+def test_transfer_then_verify(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("ELECTROGRASP_CACHE", str(tmp_path / "cache"))
+    plan_path = tmp_path / "plan.npz"
+    assert main(["transfer", str(SESSION), "--robot", "lwr4_sdh", "--profile", "two_finger", "--steps", "20",
+                 "--resolution", "24", "-o", str(plan_path), "--json", "-q"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    plan = load_plan(plan_path)
+    assert summary["robot"] == "lwr4_sdh" and plan.q.shape == (21, 14)
+    assert plan.object_mesh is not None and plan.smooth_q is not None
+    assert np.isfinite(summary["final_uv_error_median_rad"])
+    status = main(["verify", str(plan_path), "--json"])
+    result = json.loads(capsys.readouterr().out)
+    assert status in (0, 1) and (status == 0) == result["success"]  # exit status says success or failure
+    assert result["robot"] == "lwr4_sdh" and "displacement" in result and result["reason"]
+
+
+def test_verify_refuses_a_file_that_is_not_a_plan(tmp_path, capsys):
+    bad = tmp_path / "x.npz"
+    np.savez(bad, a=np.zeros(3))
+    assert main(["verify", str(bad)]) == EXIT_ERROR
+    assert "not a transfer plan" in capsys.readouterr().err
