@@ -18,7 +18,9 @@ quality histogram (per cycle, as the KRC rated it), the KRC's drop-outs (left CM
 stream outcomes.
 
 Targets (issue): no missed answer at nominal load; answer latency p99 <= 0.5 ms (nominal case).
-Other processes share the 2 cores: the numbers are as measured, noisy.
+Other processes share the 2 cores: the numbers are as measured, noisy. ``machine_baseline`` measures the
+floor: a bare 1 kHz sleep-and-spin loop at the same priority, how late the machine wakes it (on a
+virtual machine the host's scheduling stalls every guest thread, whatever its priority).
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ TARGET_LATENCY_MS = 0.5
 PLAN_DEGREES = 5.0
 PLAN_SCALE = 0.5  # of the rated velocity, acceleration and jerk
 CHILD_START_TIMEOUT_S = 60.0  # the child imports numpy, numba kernels, the robot model
+BASELINE_S, BASELINE_QUICK_S = 10.0, 2.0
 FAULT_AFTER_S = 3.0  # [s] of clean link before the faults start (the first stream is in CMD by then)
 
 
@@ -128,8 +131,14 @@ def _case(name: str, seconds: float, *, realtime: bool, faults: dict | None = No
             gc.freeze()
             while (remaining := t_end - time.perf_counter()) > 0.5:
                 sp = remote.connect(timeout=1.0).setpoint
+                t_stream = time.perf_counter()
                 res = remote.stream(_plan(model, sp, remaining - 0.3))
                 statuses.append(res.status.value)
+                if res.status is StreamStatus.INTERPOLATION_ERROR:
+                    log.warning("%s: the KRC raised an error (%s); the case ends here", name, res.reason)
+                    break
+                if time.perf_counter() - t_stream < 0.2:
+                    remote.idle(0.2)  # do not hammer a KRC that keeps refusing
                 r = res.records
                 active = r[(r["phase"] >= 2) & (r["phase"] <= 5)]  # STREAMING .. STOPPING
                 if len(active):
@@ -187,6 +196,28 @@ def _case(name: str, seconds: float, *, realtime: bool, faults: dict | None = No
     return result
 
 
+def _baseline(seconds: float, realtime: bool) -> dict[str, Any]:
+    """A bare 1 kHz loop (sleep to SPIN_S before each deadline, then spin) in this process, at the priority
+    the FRI loops get: how late the machine itself wakes a real-time loop (the floor under every FRI number)."""
+    from hil.fri._rt import restore_scheduling, set_realtime
+    from hil.fri.mock_krc import SPIN_S
+
+    prev = set_realtime(RT_PRIORITY if realtime else None, "baseline loop")
+    late = np.empty(int(seconds / CYCLE_S))
+    try:
+        deadline = time.perf_counter()
+        for k in range(late.size):
+            deadline += CYCLE_S
+            while (remaining := deadline - time.perf_counter()) > 0:
+                if remaining > SPIN_S:
+                    time.sleep(remaining - SPIN_S)
+            late[k] = time.perf_counter() - deadline
+    finally:
+        restore_scheduling(prev)
+    return {"seconds": seconds, "realtime": realtime, "late_ms": _pct(late),
+            "late_over_1ms_fraction": float((late > 1e-3).mean()), "late_over_5ms": int((late > 5e-3).sum())}
+
+
 def _can_realtime() -> bool:
     try:
         prev = (os.sched_getscheduler(0), os.sched_getparam(0).sched_priority)
@@ -200,6 +231,7 @@ def _can_realtime() -> bool:
 def run(ctx: Context) -> dict[str, Any]:
     quick = ctx.quick
     rt = _can_realtime()
+    baseline = _baseline(BASELINE_QUICK_S if quick else BASELINE_S, rt)
     cases = {
         "nominal": _case("nominal", NOMINAL_QUICK_S if quick else NOMINAL_S, realtime=rt),
         "nominal_normal_priority": _case("nominal_normal_priority",
@@ -233,10 +265,15 @@ def run(ctx: Context) -> dict[str, Any]:
                 f"{q['OK']}/{q['PERFECT']}, drop-outs {c['krc_dropouts']}"
                 + (f" (first after {first:.1f} s)" if first is not None else "") + f", streams {c['streams']}")
 
+    b = baseline["late_ms"]
     return {"parameters": {"cycle_s": CYCLE_S, "plan_degrees": PLAN_DEGREES, "plan_scale": PLAN_SCALE,
                            "realtime_priority": RT_PRIORITY if rt else None},
+            "machine_baseline": baseline,
             "cases": cases,
-            "highlights": [(name, hl(c)) for name, c in cases.items()],
+            "highlights": [("machine baseline", f"bare 1 kHz loop late p50/p99/p99.9/max {ms(b['p50'])}/"
+                                                f"{ms(b['p99'])}/{ms(b['p99_9'])}/{ms(b['max'])} ms, "
+                                                f"{100 * baseline['late_over_1ms_fraction']:.2f} % over 1 ms")]
+            + [(name, hl(c)) for name, c in cases.items()],
             "notes": ["answer latency = the KRC's view: its measurement sent to our answer received (loopback, "
                       "two processes); cycle jitter = the mock's send time minus its 1 ms grid",
                       "loss and spikes apply to both directions; the KRL program waits for PERFECT before "

@@ -495,6 +495,21 @@ class SafetyLayer:
             log.warning("safety hold at t=%.4f s: %s", t, text)
         self._holding = True
 
+    def hold_at(self, position, t: float, message: str = "") -> None:
+        """The actuator is known to be at rest at ``position (n,)`` [rad] (it held through lost commands):
+        hold there from ``t`` on, latched until :meth:`reset`, whatever the layer had planned."""
+        q = self._as_command(position, "position")
+        with self._lock:
+            self._require_reset()
+            if not self._holding:
+                self._event(float(t), EventKind.MISSED_ANSWERS, message=message or "the peer held: holding there")
+            lim = self.limits
+            self._q, self._v, self._a = q.copy(), np.zeros_like(q), np.zeros_like(q)
+            self._t = (float(t), float(t) - lim.cycle_s, float(t) - 2 * lim.cycle_s)
+            self._holding = True
+            self._stopped = True
+            log.info("safety hold: re-based at rest at the peer's position at t=%.4f s", t)
+
     def trip(self, kind: EventKind, t: float, message: str = "") -> None:
         """Record an event found elsewhere (e.g. a hand that stopped answering) and latch the hold."""
         with self._lock:

@@ -702,8 +702,8 @@ def test_quality_collapse_makes_the_krc_leave_cmd(model):
 
 
 def test_remote_holds_on_missed_measurements(model):
-    """15 measurements lost in a row: the remote's watchdog holds (decelerating within the limits) and asks
-    for MON; the KRC, which saw 15 misses, stays in CMD until asked."""
+    """15 measurements lost in a row: the remote's watchdog holds (at the KRC's setpoint, where the KRC held
+    for 15 cycles) and asks for MON; the KRC, which saw 15 misses, stays in CMD until asked."""
     with loopback(remote={"watchdog": WatchdogConfig(max_consecutive_missed=10)}) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=8.0)
@@ -716,7 +716,12 @@ def test_remote_holds_on_missed_measurements(model):
         assert res.status is StreamStatus.SAFETY_HOLD, res.reason
         assert res.events[0].kind is EventKind.MISSED_ANSWERS
         assert krc.counts["quality_drops"] == 0 and not krc.error and krc.state is FriState.MON
-        commanded_within_limits(model, res)
+        # the KRC held through the gap (its arm at rest), the remote's hold moved there: the KRC's setpoint
+        # never jumped, and it stands where the last command before the gap left it
+        kr = krc.records()
+        assert np.abs(np.diff(kr["setpoint"], axis=0)).max() <= np.max(model.velocity) * CYCLE
+        before = res.records[res.records["plan_index"] <= 80]
+        np.testing.assert_allclose(krc.setpoint, before["commanded"][-1], atol=1e-6)
 
 
 def test_peer_not_responding(model):

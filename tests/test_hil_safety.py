@@ -327,3 +327,15 @@ def test_braking_extent_closed_forms():
     # accelerating: the peak speed is v + a^2 / (2J)
     _, _, peak3 = braking_extent(np.array([1.0]), np.array([1.5]), big_a, big_j)
     np.testing.assert_allclose(peak3, 1.0 + 1.5 ** 2 / (2 * big_j))
+
+
+def test_hold_at_rebases_on_the_peer(limits, model):
+    """A peer that held through lost commands is at rest where it says: the hold moves there, at rest."""
+    s = SafetyLayer(limits, position=model.home, t=0.0)
+    for k in range(1, 50):
+        s.filter(model.home + np.r_[0.5 * limits.jerk[0] * (k * CYCLE) ** 3 / 6, np.zeros(6)], k * CYCLE)
+    held = model.home + np.r_[1e-4, np.zeros(6)]
+    s.hold_at(held, 0.2)
+    assert s.stopped and s.events[-1].kind is EventKind.MISSED_ANSWERS
+    for k in range(5):
+        np.testing.assert_array_equal(s.filter(model.home, 0.21 + k * CYCLE), held)

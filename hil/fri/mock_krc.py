@@ -12,13 +12,16 @@ machine with both KRL handshakes, the interpolation checks, joint limits, and a 
     MockKrc(config).run(duration_s=60)             # or in the foreground (the CLI's mock-lwr4)
 
 **Cycle.** Every ``cycle_s`` (1 or 2 ms) the mock (1) takes the answer to its previous packet, if one
-arrived before this deadline (an answer carries the packet's ``sendSeqCount`` in ``reflSeqCount``;
+arrived within a cycle of it (an answer carries the packet's ``sendSeqCount`` in ``reflSeqCount``;
 late, stale and duplicate answers are ignored), and rates the link (:mod:`hil.fri.quality`); (2) in
 command mode applies the answer's ``jntPos`` after the checks below, or holds the setpoint when the
 answer is missing; (3) runs the KRL program of the handshake (:mod:`hil.fri.handshake`); (4) steps the
 arm (:class:`~hil.fri.plant.ServoPlant`: measured positions lag the setpoint) and (5) sends the next
 measurement to ``remote``. Waiting for a deadline it sleeps until ``spin_s`` before it, then spins
-(a plain sleep overshoots by about 0.1 ms), receiving answers all along.
+(a plain sleep overshoots by about 0.1 ms), receiving answers all along. A cycle that starts more than
+a cycle late (the machine stalled the mock) is counted in ``counts["overruns"]`` and the grid restarts
+there (no burst of catch-up packets). ``realtime_priority`` runs the loop SCHED_FIFO where permitted.
+In the same process as the remote, a spinning mock competes for the GIL: ``spin_s=0`` there.
 
 **States.** friOpen at start: MON. friStart (from the KRL program) is refused below
 ``min_command_quality`` or with an error pending (warning ``START_REFUSED``); otherwise it checks
@@ -28,7 +31,9 @@ is the FRI interpolation error. In CMD the quality is re-rated every cycle: belo
 setpoint (warning ``QUALITY_DROP``). friStop returns to MON. Errors (``robot.error``, bits of
 :class:`~hil.fri.packets.RobotError`): the interpolation error (mismatch at the switch; a received
 command whose step from the previous received one implies a velocity or acceleration beyond the
-robot's limits, see :data:`LIMIT_TOLERANCE`) and a commanded position beyond a joint limit. Either
+robot's limits, see :data:`LIMIT_TOLERANCE`; the check follows the received commands across missed
+cycles, and starts afresh from rest at the held setpoint after :data:`HISTORY_RESET_CYCLES` of them) and
+a commanded position beyond a joint limit. Either
 brakes the arm where it is (setpoint := measured position, drives off), returns to MON and blocks
 friStart until :meth:`MockKrc.reset_error`, as an operator's acknowledgement would.
 
@@ -80,6 +85,7 @@ from .records import KRC_RECORD_DTYPE, RecordLog
 __all__ = [
     "DEFAULT_PORT",
     "FLOAT32_EPS",
+    "HISTORY_RESET_CYCLES",
     "LIMIT_TOLERANCE",
     "SPIN_S",
     "SWITCH_TOLERANCE",
@@ -98,6 +104,9 @@ LIMIT_TOLERANCE = 0.05
 #: float32 spacing at 1: the positions on the wire are float32, so the check allows the differences of
 #: rounded positions (``2 eps max(|q|, 1) / h`` on a velocity, ``4 eps max(|q|, 1) / h^2`` on an acceleration).
 FLOAT32_EPS = float(np.finfo(np.float32).eps)
+#: Cycles without an answer in CMD after which the interpolation check forgets the command history: the
+#: setpoint has been held that long, so the next command is checked against rest at the held setpoint.
+HISTORY_RESET_CYCLES = 10
 #: Default spin before each deadline [s] (see hil.md "Timing").
 SPIN_S = 0.0002
 #: Temperature reported for every drive [degC].
@@ -193,10 +202,11 @@ class MockKrc:
         self.setpoint = q0.copy()  # [rad] total setpoint (float64)
         self._krl_pose = q0.copy()  # [rad] cmdJntPos: the KRL program's position
         self._ack = 0
-        self.counts = {"sent": 0, "answers": 0, "stale_answers": 0, "duplicate_answers": 0, "malformed": 0,
-                       "overruns": 0, "starts": 0, "stops": 0, "refused_starts": 0,
+        self.counts = {"sent": 0, "answers": 0, "stale_answers": 0, "late_answers": 0, "duplicate_answers": 0,
+                       "malformed": 0, "overruns": 0, "starts": 0, "stops": 0, "refused_starts": 0,
                        "quality_drops": 0, "interpolation_errors": 0, "joint_limit_errors": 0}
         # link state
+        self._missed_run = 0
         self._t_deadline = 0.0
         self._prev = None
         self._k = 0  # cycles since friOpen
@@ -398,13 +408,16 @@ class MockKrc:
         qm = self.quality_monitor
         answer = None
         if self._seq_sent is not None:
-            if self._answer is not None:
-                answer, t_ans = self._answer
-                qm.record(t_ans - self._t_sent)
-            else:
+            latency = None if self._answer is None else self._answer[1] - self._t_sent
+            if latency is not None and latency <= cfg.cycle_s:
+                answer = self._answer[0]
+                qm.record(latency)
+            else:  # no answer, or one that came later than a cycle (we were late ourselves to see it)
+                if latency is not None:
+                    self.counts["late_answers"] += 1
                 qm.record(None)
             if self._log is not None:
-                self._log_previous(answer is not None)
+                self._log_previous(answer is not None, latency)
         self._answer = None
         stats = qm.stats()
         self.quality = qm.quality(stats)
@@ -424,7 +437,12 @@ class MockKrc:
                 log.warning("mock KRC: quality %s below %s: leaving command mode", self.quality.name,
                             cfg.min_command_quality.name)
             elif answer is not None:
+                self._missed_run = 0
                 self._apply(answer, t_k)
+            else:  # hold the setpoint; after a long hold the check starts afresh from rest there
+                self._missed_run += 1
+                if self._missed_run >= HISTORY_RESET_CYCLES:
+                    self._c_q, self._c_v, self._c_t = self.setpoint.copy(), np.zeros(N_JOINTS), (t_k, t_k - cfg.cycle_s)
         self._krl_program(answer, t_k)
         if self.power:
             self.plant.step(self.setpoint)
@@ -576,9 +594,8 @@ class MockKrc:
             self._prev = (int(self.state), int(self.quality), int(self.error), int(self.warning), self.setpoint.copy(),
                           measured.copy())
 
-    def _log_previous(self, answered: bool) -> None:
+    def _log_previous(self, answered: bool, lat: float | None) -> None:
         """Record the previous packet's outcome (called once its answer window closed)."""
-        lat = self.quality_monitor.last_latency
         state, quality, error, warning, setpoint, measured = self._prev
         self._log.append((self._t_deadline, self._t_sent, self._seq_sent, answered,
                           math.nan if lat is None else lat, state, quality, self.quality_monitor.miss_counter,

@@ -24,9 +24,9 @@ Fields of :data:`RECORD_DTYPE` (remote side, one row per answered measurement):
   (7,) [rad].
 
 :data:`KRC_RECORD_DTYPE` (mock KRC side, one row per measurement sent): ``t_deadline``, ``t_send`` [s]
-(perf_counter), ``seq``, ``answered`` (an answer to this packet arrived in time), ``latency`` [s] (nan
-when missed), ``state``, ``quality``, ``miss_counter``, ``error``, ``warning`` (as sent in that packet),
-``setpoint`` and ``measured`` (7,) [rad].
+(perf_counter), ``seq``, ``answered`` (an answer to this packet arrived within a cycle), ``latency`` [s]
+(of the answer, also when it came too late; nan when none came), ``state``, ``quality``,
+``miss_counter``, ``error``, ``warning`` (as sent in that packet), ``setpoint`` and ``measured`` (7,) [rad].
 
 Files are ``.npz`` written atomically (:func:`electrograsp._cache.atomic_write_bytes`) with the events
 and a metadata record as JSON.

@@ -24,6 +24,13 @@ our own counter and ``cmdFlags = JNTPOS``, and goes back to the sender's address
 receipt and send is a decode, a safety filter call and an encode (tens of microseconds); records and
 the capture are written after the send.
 
+**Timing.** The thread that calls :meth:`FriRemote.exchange` (through ``stream``, ``idle`` ...) must be
+free at each measurement: a callback (``on_cycle``, or the body of an ``iter_stream`` loop) runs in
+the slack after an answer; other Python threads of the process hold the GIL for up to
+``sys.getswitchinterval()`` (5 ms by default), so keep heavy work in another process or lower the
+switch interval; ``realtime_priority`` runs the answering thread SCHED_FIFO where permitted; freezing
+the garbage collector's heap (``gc.collect(); gc.freeze()``) before streaming avoids long collections.
+
 **Mirroring.** Outside command mode every answer commands ``cmdJntPos + cmdJntPosFriOffset``
 (:func:`~hil.fri.packets.setpoint`), so the switch to CMD never jumps.
 
@@ -35,8 +42,12 @@ skipped, never replayed late, so the plan keeps the KRC's time), through a
 :class:`~hil.safety.SafetyLayer` with the robot's limits; hold the last sample ``settle_s``; ask for
 MON and mirror once there. The safety layer's watchdog is fed the cycles missed (measurements we never
 saw, and the KRC's miss counter); any safety event decelerates to a hold, after which the remote asks
-for MON. The result's :class:`StreamStatus` says how it ended: the KRC refusing to start, an
-interpolation error, the KRC leaving CMD (quality), a safety hold, the KRC falling silent.
+for MON. The KRC holds its setpoint through missed answers (our mock does; to be checked on the real
+KRC): once it has missed :data:`~hil.fri.mock_krc.HISTORY_RESET_CYCLES` in a row the arm is at rest
+there, and the remote's hold moves there too (:meth:`~hil.safety.SafetyLayer.hold_at`), so that the
+next answer that gets through commands no jump. The result's :class:`StreamStatus` says how it ended:
+the KRC refusing to start, an interpolation error, the KRC leaving CMD (quality), a safety hold, the
+KRC falling silent.
 """
 
 from __future__ import annotations
@@ -59,7 +70,7 @@ from ..safety import EventKind, SafetyEvent, SafetyLayer, SafetyLimits, Watchdog
 from ._rt import restore_scheduling, set_realtime
 from .capture import CaptureWriter
 from .handshake import Handshake, Request, request_for, write_request
-from .mock_krc import DEFAULT_PORT
+from .mock_krc import DEFAULT_PORT, HISTORY_RESET_CYCLES
 from .packets import (
     N_JOINTS,
     SEQ_MODULUS,
@@ -529,6 +540,7 @@ class StreamRun:
         self._settle_left = 0
         self._deadline = math.inf
         self._last_miss: int | None = None
+        self._missed_run = 0  # the KRC's consecutive missed answers (from gaps and its miss counter)
         self._n_events = 0
         self._plan_index = -1
 
@@ -625,7 +637,11 @@ class StreamRun:
             return Decision(None, request_for(hs, False, state), self.phase)
         if state != FriState.CMD:
             held = self.safety is not None and self.safety.holding
-            if self.phase is Phase.STOPPING:
+            if warning & RobotWarning.QUALITY_DROP and not error:
+                self._finish(StreamStatus.KRC_LEFT_CMD,
+                             f"the KRC left command mode at plan sample {self._plan_index}: quality "
+                             f"{FriQuality(int(msr['intf']['quality'])).name} (warning {RobotWarning(warning)!r})")
+            elif self.phase is Phase.STOPPING:
                 status = StreamStatus.SAFETY_HOLD if held else StreamStatus.COMPLETED
                 reason = self._hold_reason() if held else f"{len(self.plan)} samples streamed, back in MON"
                 self._finish(status, reason)
@@ -638,12 +654,18 @@ class StreamRun:
                              f"{FriQuality(int(msr['intf']['quality'])).name}, warning {RobotWarning(warning)!r})")
             return Decision(None, request_for(hs, False, state), Phase.DONE, self._plan_index, held,
                             self._new_events())
-        # in CMD
+        # in CMD: the KRC's trailing run of missed answers (packets we never saw are missed; the answer to
+        # the last one we saw may or may not have arrived: the miss counter tells)
+        self._missed_run = self._missed_run + gap + 1 if krc_missed > gap else gap
         i = int(round((t - self._t0) / self.remote.cycle_s))
         self._plan_index = min(i, len(self.plan) - 1)
         target = self.plan[self._plan_index]
         if self.safety is not None:
             self.safety.exchange(t, missed=max(gap, krc_missed))
+            if self._missed_run >= HISTORY_RESET_CYCLES and not self.safety.stopped:
+                # the KRC has held its setpoint this long: the arm is at rest there, so is our hold
+                self.safety.hold_at(setpoint(msr), t - self.remote.cycle_s,
+                                    f"the KRC missed {self._missed_run} answers in a row and held: holding there")
             command = self.safety.filter(target, t)
             holding = self.safety.holding
         else:
