@@ -158,6 +158,28 @@ class _Hand:
             log.error("hand streaming failed: %s", self.failed)
 
 
+#: Interpreter switch interval during a run [s]: the hand's thread must not keep the FRI loop from the GIL
+#: for Python's default 5 ms (a 1 ms cycle would miss answers).
+SWITCH_INTERVAL_S = 1e-4
+
+
+@contextlib.contextmanager
+def _responsive_interpreter():
+    """A short GIL switch interval and a frozen, collected heap (no collection pauses) for the run."""
+    import gc
+    import sys
+
+    previous = sys.getswitchinterval()
+    gc.collect()
+    gc.freeze()
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(previous)
+        gc.unfreeze()
+
+
 @contextlib.contextmanager
 def _krc_process(address: tuple[str, int], config: DryRunConfig, initial: np.ndarray, duration_s: float):
     """``electrograsp hil mock-lwr4`` in a child process for the run's length; terminated on every path."""
@@ -263,6 +285,7 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
 
     t_start = time.perf_counter()
     with contextlib.ExitStack() as stack:
+        stack.enter_context(_responsive_interpreter())
         remote = stack.enter_context(FriRemote(rcfg, capture=out / "fri.pcap"))
         if config.mock:
             if config.mock_process:
