@@ -46,7 +46,10 @@ def test_dry_run_streams_arm_and_hand_and_records_everything(plan_file, tmp_path
     report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S))
     assert report.ok, (report.arm_reason, report.hand_reason)
     fri = report.stats["fri"]
-    assert fri["cycles_in_cmd"] > 0.9 / CYCLE_S  # the whole plan was commanded
+    from electrograsp.transfer import load_plan
+
+    duration = float(load_plan(path).smooth_t[-1])
+    assert fri["cycles_in_cmd"] >= 0.95 * duration / CYCLE_S  # the whole plan was commanded
     assert report.stats["arm_tracking_error_rad"]["max"] < 0.05  # the servo model lags but follows
     assert report.stats["hand"]["cycles"] > 10
     assert report.stats["hand"]["tracking_error_rad"]["final"] < 0.05  # the hand reached the plan's end
