@@ -3,11 +3,15 @@
 Modules (imported lazily, so ``import capture`` is cheap):
 
 - :mod:`capture.polhemus`: read and write Liberty logs (binary ``LY`` records and ASCII), with their faults.
-- :mod:`capture.kinect`: depth frames (raw 11-bit disparity, TUM 16-bit PNG) to point clouds; PLY/PCD I/O.
+- :mod:`capture.kinect`: depth frames (raw 11-bit disparity, TUM 16-bit PNG) to point clouds, the Kinect
+  noise model, TUM listings and ground truth.
+- :mod:`capture.pointcloud`: PLY and PCD (ascii, binary, binary_compressed) read and write.
+- :mod:`capture.depth_render`: depth frames of meshes rendered by PyBullet's camera (synthetic data, tests).
 - :mod:`capture.fusion`: the object from several depth views (table removal, registration, TSDF,
   marching cubes, simplification).
 - :mod:`capture.hand`: tracker-to-world calibration and the ``human_hand`` fit to the markers.
 - :mod:`capture.session`: a digitised session on disk (load, save, validate).
+- :mod:`capture.ingest`: raw files (Liberty log, depth folder, calibration points) to a session.
 - :mod:`capture.synth`: realistic synthetic sessions (scripted grasps, real-format logs and depth).
 
 ``capture`` depends on :mod:`electrograsp`; the core never imports ``capture``.
