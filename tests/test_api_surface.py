@@ -16,7 +16,10 @@ import electrograsp
 PACKAGE = Path(electrograsp.__file__).resolve().parent
 MODULES = ["electrograsp", "electrograsp.errors", "electrograsp.objects", "electrograsp.electrostatics",
            "electrograsp.render", "electrograsp.cli", "electrograsp.kinematics", "electrograsp.robots",
-           "electrograsp.sim", "electrograsp.planning", "electrograsp.planning.maps", "electrograsp.grasp"]
+           "electrograsp.sim", "electrograsp.planning", "electrograsp.planning.maps", "electrograsp.grasp",
+           "electrograsp.transfer", "electrograsp.sim.verify", "capture", "capture.polhemus", "capture.kinect",
+           "capture.pointcloud", "capture.fusion", "capture.hand", "capture.session", "capture.synth",
+           "capture.ingest", "capture.depth_render", "hil", "hil.fri", "hil.can", "hil.safety", "hil.runner"]
 #: Where printing is allowed: the command line.
 PRINT_ALLOWED = (PACKAGE / "cli",)
 #: Heavy modules that ``import electrograsp`` must not pull in.
@@ -60,4 +63,36 @@ def test_no_print_in_library_code():
         for node in ast.walk(tree):
             if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "print":
                 offenders.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}")
+    assert not offenders, "print() in library code (use logging): " + ", ".join(offenders)
+
+
+def test_the_core_never_imports_capture_hil_or_eg():
+    """The design card's rule: ``electrograsp`` imports neither ``capture``, ``hil`` nor ``eg`` (the CLI finds
+    their subcommands through entry points)."""
+    offenders = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        tree = ast.parse(path.read_text(), filename=str(path))
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            for name in names:
+                if name.split(".")[0] in ("capture", "hil", "eg"):
+                    offenders.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno} imports {name}")
+    assert not offenders, "; ".join(offenders)
+
+
+def test_library_code_of_capture_and_hil_does_not_print():
+    root = PACKAGE.parent
+    offenders = []
+    for pkg in ("capture", "hil"):
+        for path in sorted((root / pkg).rglob("*.py")):
+            if path.name == "cli.py":
+                continue
+            tree = ast.parse(path.read_text(), filename=str(path))
+            for node in ast.walk(tree):
+                if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "print":
+                    offenders.append(f"{path.relative_to(root)}:{node.lineno}")
     assert not offenders, "print() in library code (use logging): " + ", ".join(offenders)
