@@ -151,7 +151,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     t0 = time.perf_counter()
     session = ctx.session(exp.session)
     demo = session.demonstration()
-    prof = profile(exp.profile, **({"T": 40, "max_iterations": 20} if ctx.quick else {"T": 60, "max_iterations": 30}))
+    prof = profile(exp.profile, **({"T": 30, "max_iterations": 15} if ctx.quick else {"T": 40, "max_iterations": 25}))
     steps = prof.T + 1
     key = (exp.session, steps)
     if key not in ctx.encodings:  # the demonstration in its own object's field

@@ -73,7 +73,7 @@ def test_base_is_placed_on_the_table_behind_the_hands_start(demo, sphere_field):
     gc = model.config["grasp_center"]
     c = Kinematics(model).attached(model.home, [model.link_index(gc["link"])], [gc["offset"]], jacobian=False)[0][0, 0]
     c_obj = base[:3, :3] @ c + base[:3, 3]
-    if np.linalg.norm(base[:2, 3]) > 0.35 + 1e-9:  # not pushed out by the minimum distance
+    if np.linalg.norm(base[:2, 3]) > 0.5 + 1e-9:  # not pushed out by the minimum distance
         assert np.allclose(c_obj[:2], enc.grasp_centre[0, :2], atol=1e-9)
 
 

@@ -43,14 +43,19 @@ __all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration"
 
 log = logging.getLogger(__name__)
 
-#: Speed margin of the smoothed plan: this fraction of the rated velocity, acceleration and jerk.
-SMOOTH_SPEED = 0.5
+#: Speed of the smoothed plan: this fraction of the rated velocity, acceleration and jerk (the plan's
+#: limits; the HIL safety layer and the KRC check the same rated limits).
+SMOOTH_SPEED = 1.0
 #: Sampling period of the smoothed plan [s] (the FRI cycle; the hands are sampled from it).
 SMOOTH_CYCLE = 0.001
+#: The table under the object (extents [m], top at the table height): an obstacle of every plan, the same
+#: box the PyBullet verification stands the object on.
+TABLE_EXTENTS = (0.8, 0.8, 0.04)
 #: Knots of the smoothed plan (AICO slices kept, evenly spaced, the last always).
 SMOOTH_KNOTS = 20
-#: The base never comes closer than this to the object's axis, horizontally [m].
-MIN_BASE_DISTANCE = 0.35
+#: The base never comes closer than this to the object's axis, horizontally [m]: beside the table
+#: (TABLE_EXTENTS), not on it.
+MIN_BASE_DISTANCE = 0.5
 
 
 @dataclass(frozen=True)
@@ -296,28 +301,29 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     elif len(human.t) != steps:
         raise InvalidInputError(f"the given encoding has {len(human.t)} slices, the profile plans {steps}")
     pairs = point_pairs(demo.model(), model, profile.kinds)
-    table = (demo.object_from_world() @ np.array([0.0, 0.0, demo.table_z, 1.0]))[2]
+    mesh = object_mesh if object_mesh is not None else field_.obj.mesh if hasattr(field_, "obj") else field_.mesh
+    # The grasped object stands on the table: its lowest point is the table top (object frame).
+    table = float(np.asarray(mesh.bounds)[0, 2])
     base = place_base(model, human, table) if object_from_base is None else np.asarray(object_from_base, float)
     init = _naive_init(model, human, pairs, base, profile)
     kin = Kinematics(model)
     robot_points = [p.robot for p in pairs]
-    target = human.select([p.human for p in pairs])
+    goal = human.select([p.human for p in pairs])  # the human partners' encoding: the targets
     w = _schedule(profile, steps)
     tasks = [Task(PotentialMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=profile.potential * w,
-                  target=target.uvp[:, :, 2], name="potential")]
+                  target=goal.uvp[:, :, 2], name="potential")]
     uv_rho = profile.uv * (np.eye(1, steps, steps - 1)[0] if profile.uv_final_only else w)
     tasks.append(Task(CoordinateMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=uv_rho,
-                      target=target.uvp[:, :, :2].reshape(steps, -1), name="uv"))
+                      target=goal.uvp[:, :, :2].reshape(steps, -1), name="uv"))
     if profile.coverage > 0 and len(model.proxy):
         parts = None
         if profile.coverage_parts is not None:
             present = set(model.proxy.part)
             parts = {k: v for k, v in profile.coverage_parts.items() if k in present}
         cov = CoverageMap(model, field_, weights=parts, kinematics=kin, base_pose=base)
-        tasks.append(Task(cov, rho=profile.coverage * w, target=(profile.coverage_scale * target.coverage)[:, None],
+        tasks.append(Task(cov, rho=profile.coverage * w, target=(profile.coverage_scale * goal.coverage)[:, None],
                           name="coverage"))
     inv = np.linalg.inv(base)
-    mesh = object_mesh if object_mesh is not None else field_.obj.mesh if hasattr(field_, "obj") else field_.mesh
 
     def local(m: trimesh.Trimesh) -> Obstacle:
         return obstacle_from_mesh(m, inv)
@@ -325,19 +331,25 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     if profile.collision > 0:
         rigid = rigid_links(model)
         obj_obstacle = local(mesh)
-        obj = CollisionMap(model, [obj_obstacle], safe_distance=profile.safe_distance, links=rigid)
+        # The hinge turns linear at half its distance: a deep penetration of the initial trajectory (the naive
+        # transfer onto another object) costs ~1e3, not ~1e11, and does not drown the other tasks.
+        obj = CollisionMap(model, [obj_obstacle], safe_distance=profile.safe_distance,
+                           min_distance=0.5 * profile.safe_distance, links=rigid)
         tasks.append(Task(obj, rho=profile.collision, target=np.zeros(obj.dim), name="collision_object"))
         # The fingers keep off the object during the reach and may touch it once the grasp closes.
         fingers = [n for n in model.link_names if n not in rigid]
         if fingers:
-            fmap = CollisionMap(model, [obj_obstacle], safe_distance=profile.finger_safe_distance, links=fingers,
-                                collision=obj.cm)
+            fmap = CollisionMap(model, [obj_obstacle], safe_distance=profile.finger_safe_distance,
+                                min_distance=0.5 * profile.finger_safe_distance, links=fingers, collision=obj.cm)
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
-        if obstacles:
-            obs = CollisionMap(model, [local(m) for m in obstacles], safe_distance=profile.safe_distance,
-                               collision=obj.cm)
-            tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
+        # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
+        table_box = trimesh.creation.box(extents=TABLE_EXTENTS)
+        table_box.apply_translation((0.0, 0.0, table - TABLE_EXTENTS[2] / 2.0))
+        scene = [local(m) for m in (*obstacles, table_box)]
+        obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
+                           min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
+        tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
     if profile.force_closure > 0:
         fc = ForceClosureMap(model, field_, robot_points, mu=profile.mu, kinematics=kin, base_pose=base)
         tasks.append(Task(fc, rho=profile.force_closure, target=np.array([profile.force_closure_target]),
@@ -361,7 +373,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     info = {"planning_s": time.perf_counter() - t0, "profile": asdict(profile)}
     log.info("transfer %s -> %s (%s): %d sweeps (%s), final uv error median %.3f rad", demo.object_name, model.name,
              profile.name, res.iterations, res.stop_reason,
-             float(np.median(_angle(planned.uvp[-1], target.uvp[-1]))))
+             float(np.median(_angle(planned.uvp[-1], goal.uvp[-1]))))
     target_name = target or getattr(getattr(field_, "obj", None), "name", None) or demo.object_name
     return TransferPlan(model.name, profile.name, demo.object_name, human.t, q, init, base, pairs, human, planned,
                         aico, st, sq, info, target_name, mesh, demo.world_from_object)
