@@ -22,66 +22,16 @@ _JIT = {"cache": True, "nogil": True, "fastmath": False}
 
 @njit(**_JIT)
 def _lu_solve(k: np.ndarray, b: np.ndarray, rcond_min: float) -> tuple[np.ndarray, int]:
-    """Solve k x = b (b (d, c)) by Gaussian elimination with partial pivoting; (x, status)."""
-    d = k.shape[0]
-    c = b.shape[1]
-    lu = k.copy()
+    """Solve k x = b (b (d, c)) by Gaussian elimination with partial pivoting; (x, status). Leaves k, b as they are."""
     x = b.copy()
-    for i in range(d):
-        for j in range(d):
-            if not np.isfinite(lu[i, j]):
-                return x, NONFINITE
-    big = 0.0
-    small = np.inf
-    for col in range(d):
-        piv = col
-        best = abs(lu[col, col])
-        for r in range(col + 1, d):
-            v = abs(lu[r, col])
-            if v > best:
-                best = v
-                piv = r
-        if piv != col:
-            for j in range(d):
-                tmp = lu[col, j]
-                lu[col, j] = lu[piv, j]
-                lu[piv, j] = tmp
-            for j in range(c):
-                tmp = x[col, j]
-                x[col, j] = x[piv, j]
-                x[piv, j] = tmp
-        big = max(big, best)
-        small = min(small, best)
-        if best == 0.0:
-            return x, SINGULAR
-        inv = 1.0 / lu[col, col]
-        for r in range(col + 1, d):
-            f = lu[r, col] * inv
-            if f != 0.0:
-                lu[r, col] = f
-                for j in range(col + 1, d):
-                    lu[r, j] -= f * lu[col, j]
-                for j in range(c):
-                    x[r, j] -= f * x[col, j]
-    if small <= rcond_min * big:
-        return x, SINGULAR
-    for col in range(d - 1, -1, -1):
-        inv = 1.0 / lu[col, col]
-        for j in range(c):
-            s = x[col, j]
-            for r in range(col + 1, d):
-                s -= lu[col, r] * x[r, j]
-            x[col, j] = s * inv
-    for i in range(d):
-        for j in range(c):
-            if not np.isfinite(x[i, j]):
-                return x, NONFINITE
-    return x, OK
+    return x, _lu_inplace(k.copy(), x, rcond_min)
 
 
 @njit(**_JIT)
 def _lu_inplace(lu: np.ndarray, x: np.ndarray, rcond_min: float) -> int:
-    """:func:`_lu_solve` overwriting ``lu`` (the matrix) and ``x`` (right-hand sides -> solution)."""
+    """Solve lu x = b in place by Gaussian elimination with partial pivoting: ``lu`` (the matrix) is
+    overwritten by its factors, ``x`` (the right-hand sides (d, c)) by the solution; returns the status
+    (a pivot ratio below ``rcond_min`` is SINGULAR, a non-finite input or result NONFINITE)."""
     d = lu.shape[0]
     c = x.shape[1]
     for i in range(d):
