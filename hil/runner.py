@@ -41,6 +41,9 @@ log = logging.getLogger(__name__)
 
 #: Joints of the arm in a composed robot (the LWR4's).
 ARM_PREFIX = "lwr4_"
+#: The KRC counts as silent after this many cycles without a measurement (at least PEER_TIMEOUT_MIN_S [s]).
+PEER_TIMEOUT_CYCLES = 10
+PEER_TIMEOUT_MIN_S = 0.1
 #: Hand streaming rates [Hz]: the SDH's ASCII protocol, and the CiA 402 drives' SYNC.
 SDH_RATE_HZ = 50.0
 CANOPEN_RATE_HZ = 100.0
@@ -271,7 +274,8 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
     log.info("dry run of %s: %s, %d arm samples at %.1f ms, hand %s at %.0f Hz, config %s", plan_path, plan.robot,
              len(arm), 1e3 * config.cycle_s, kind, rate, asdict(config))
     handshake = Handshake(config.handshake)
-    rcfg = RemoteConfig(host=config.fri_host, port=config.fri_port if not config.mock else 0, handshake=handshake)
+    rcfg = RemoteConfig(host=config.fri_host, port=config.fri_port if not config.mock else 0, handshake=handshake,
+                        peer_timeout_s=max(PEER_TIMEOUT_MIN_S, PEER_TIMEOUT_CYCLES * config.cycle_s))
     started = [False]
 
     def on_cycle(rec) -> None:
@@ -286,16 +290,6 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
     t_start = time.perf_counter()
     with contextlib.ExitStack() as stack:
         stack.enter_context(_responsive_interpreter())
-        remote = stack.enter_context(FriRemote(rcfg, capture=out / "fri.pcap"))
-        if config.mock:
-            if config.mock_process:
-                # The robot is another machine: a process of its own keeps the two loops off one GIL.
-                stack.enter_context(_krc_process(remote.address, config, arm[0], len(arm) * config.cycle_s + 30.0))
-            else:
-                faults = LinkFaults(**config.fri_faults) if config.fri_faults else LinkFaults()
-                stack.enter_context(MockKrc(KrcConfig(remote=remote.address, cycle_s=config.cycle_s,
-                                                      initial=tuple(float(x) for x in arm[0]), handshake=handshake,
-                                                      faults_out=faults, seed=config.seed)))
         dev, order = stack.enter_context(_hand_devices(config, model, kind, hand_joints, hand_q[0], out))
         # The hand goes to the plan's first posture before the arm streams (and every code path of its
         # driver has run once, so nothing is loaded or compiled while the FRI loop is timed).
@@ -306,6 +300,18 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
             for _ in range(3):
                 dev.set_targets(hand_q[0][order])
                 dev.cycle()
+        # The arm side comes up once the hand is ready: nobody answers the KRC's measurements before the
+        # stream starts, and a KRC rates that as lost packets (quality UNACCEPTABLE).
+        remote = stack.enter_context(FriRemote(rcfg, capture=out / "fri.pcap"))
+        if config.mock:
+            if config.mock_process:
+                # The robot is another machine: a process of its own keeps the two loops off one GIL.
+                stack.enter_context(_krc_process(remote.address, config, arm[0], len(arm) * config.cycle_s + 30.0))
+            else:
+                faults = LinkFaults(**config.fri_faults) if config.fri_faults else LinkFaults()
+                stack.enter_context(MockKrc(KrcConfig(remote=remote.address, cycle_s=config.cycle_s,
+                                                      initial=tuple(float(x) for x in arm[0]), handshake=handshake,
+                                                      faults_out=faults, seed=config.seed)))
         worker = threading.Thread(target=hand.run, args=(dev, order), name="hand-stream", daemon=True)
         worker.start()
         try:

@@ -13,8 +13,10 @@ from electrograsp.planning import Limits, smooth
 from electrograsp.transfer import Encoding, TransferPlan
 from hil.runner import DryRunConfig, dry_run, replay
 
-#: A slow FRI cycle keeps the test robust on a loaded machine (the benchmark measures 1 ms).
-CYCLE_S = 0.01
+#: A slow FRI cycle (50 ms; friOpen allows up to 100) keeps the test robust on a loaded 2-core machine, where
+#: the mock hand's threads share the interpreter with our remote and the mock KRC a core with the test run
+#: (the benchmark measures 1 ms).
+CYCLE_S = 0.05
 
 
 def _encoding(t: np.ndarray, names: tuple[str, ...]) -> Encoding:
