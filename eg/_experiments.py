@@ -132,7 +132,6 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     import trimesh
 
     from electrograsp import robots
-    from electrograsp.planning import Limits, smooth
     from electrograsp.sim._scene import Obstacle
     from electrograsp.sim.verify import VerifyParams, verify_grasp
     from electrograsp.transfer import (
@@ -146,7 +145,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         point_pairs,
         profile,
     )
-    from electrograsp.transfer.plan import SMOOTH_CYCLE, SMOOTH_KNOTS, SMOOTH_SPEED, _angle
+    from electrograsp.transfer.plan import SMOOTH_CYCLE, _angle, smooth_trajectory
 
     t0 = time.perf_counter()
     session = ctx.session(exp.session)
@@ -194,9 +193,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
             q = joint_mapping(human, qh, demo.model(), model, object_from_base)
         else:
             raise ValueError(f"unknown method {method!r}")
-        stride = max(1, prof.T // SMOOTH_KNOTS)
-        keep = np.unique(np.r_[np.arange(0, steps, stride), steps - 1])
-        sq = np.asarray(smooth(q[keep], Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE).q)
+        sq = np.asarray(smooth_trajectory(model, q).q)
     plan_s = time.perf_counter() - t0
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in pairs])

@@ -105,3 +105,28 @@ def sphere_capture(tmp_path_factory):
     mesh = named("sphere")
     mesh.apply_transform(truth["world_from_object"])
     return folder, params, ingest(folder / "liberty.bin", None, object_mesh=mesh, object_name="sphere")
+
+
+#: Threads of the hil mocks and python-can that a test must not leave running.
+CAN_THREAD_PREFIXES = ("MockSdh", "MockDrives", "Notifier")
+
+
+@pytest.fixture
+def no_can_leaks():
+    """Fail a test that leaves a virtual CAN bus open or one of the mocks' threads running."""
+    import threading
+    import time
+
+    import can
+
+    channels = set(can.interfaces.virtual.channels)
+    yield
+    deadline = time.monotonic() + 3.0
+    while True:
+        alive = [t.name for t in threading.enumerate() if t.name.startswith(CAN_THREAD_PREFIXES)]
+        if not alive or time.monotonic() > deadline:
+            break
+        time.sleep(0.01)
+    assert not alive, f"threads still running: {alive}"
+    leaked = set(can.interfaces.virtual.channels) - channels
+    assert not leaked, f"virtual buses left open on channels {leaked}"

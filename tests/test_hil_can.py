@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import threading
-import time
 import uuid
 
 import can
@@ -57,7 +55,6 @@ DURATION_TOL = 1e-3
 #: A fast client timeout for tests where no reply comes [s].
 SHORT_TIMEOUT = 0.05
 #: Threads of ours (and python-can's notifier) that must not outlive a test.
-THREAD_PREFIXES = ("MockSdh", "MockDrives", "Notifier")
 
 SDH = robots.load("schunk_sdh")
 NAMES = tuple(SDH.actuated)
@@ -66,19 +63,8 @@ VMAX, AMAX = np.asarray(SDH.velocity, dtype=float), np.asarray(SDH.acceleration,
 
 
 @pytest.fixture(autouse=True)
-def no_leaks():
-    """Fail a test that leaves a virtual bus open or one of our threads running."""
-    channels = set(can.interfaces.virtual.channels)
-    yield
-    deadline = time.monotonic() + 3.0
-    while True:
-        alive = [t.name for t in threading.enumerate() if t.name.startswith(THREAD_PREFIXES)]
-        if not alive or time.monotonic() > deadline:
-            break
-        time.sleep(0.01)
-    assert not alive, f"threads still running: {alive}"
-    leaked = set(can.interfaces.virtual.channels) - channels
-    assert not leaked, f"virtual buses left open on channels {leaked}"
+def no_leaks(no_can_leaks):
+    """Every test here runs under the shared leak check (tests/conftest.py)."""
 
 
 @pytest.fixture

@@ -8,7 +8,6 @@ by the heartbeat test, with a timeout of many periods.
 
 from __future__ import annotations
 
-import threading
 import time
 import uuid
 
@@ -56,23 +55,11 @@ PERIOD = 0.01
 COUNT = 1.0 / COUNTS_PER_RAD
 #: Three joints of the Shadow hand: a small bus for the protocol tests.
 JOINTS = ("rh_FFJ4", "rh_FFJ3", "rh_FFJ2")
-THREAD_PREFIXES = ("MockSdh", "MockDrives", "Notifier")
 
 
 @pytest.fixture(autouse=True)
-def no_leaks():
-    """Fail a test that leaves a virtual bus open or one of our threads running."""
-    channels = set(can.interfaces.virtual.channels)
-    yield
-    deadline = time.monotonic() + 3.0
-    while True:
-        alive = [t.name for t in threading.enumerate() if t.name.startswith(THREAD_PREFIXES)]
-        if not alive or time.monotonic() > deadline:
-            break
-        time.sleep(0.01)
-    assert not alive, f"threads still running: {alive}"
-    leaked = set(can.interfaces.virtual.channels) - channels
-    assert not leaked, f"virtual buses left open on channels {leaked}"
+def no_leaks(no_can_leaks):
+    """Every test here runs under the shared leak check (tests/conftest.py)."""
 
 
 @pytest.fixture

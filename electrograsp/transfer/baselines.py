@@ -109,6 +109,20 @@ def closing_signs(robot: RobotModel, joints: list[str]) -> np.ndarray:
     return signs
 
 
+def carry_targets(robot: RobotModel, kin: Kinematics, human: Encoding) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(links (2,), offsets (2, 3), targets (S, 2, 3)): the robot's grasp centre on the human's, and its palm
+    centre behind it along the human's palm normal (palm centre to grasp centre) at the robot's own depth."""
+    gl, go = _grasp_centre(robot)
+    palm = robot.point_index("palm_center")
+    pl, po = kin.point_links[palm], kin.point_offsets[palm]
+    gc_h = human.grasp_centre
+    n_h = gc_h - human.points[:, human.point_names.index("palm_center")]
+    n_h = n_h / np.linalg.norm(n_h, axis=1, keepdims=True)
+    c_r = kin.attached(robot.home, [gl, pl], [go, po], jacobian=False)[0][0]
+    depth = float(np.linalg.norm(c_r[0] - c_r[1]))
+    return np.array([gl, pl]), np.vstack([go, po]), np.stack([gc_h, gc_h - depth * n_h], axis=1)
+
+
 def closing_direction(robot: RobotModel, joints: list[str] | None = None) -> np.ndarray:
     """(n,) in {-1, 0, +1}: the way each hand joint closes the hand (its fingertips towards the grasp
     centre, at home); 0 for arm joints and spreading joints (see SPREAD_RATIO)."""
@@ -155,19 +169,6 @@ def joint_mapping(human: Encoding, human_q: np.ndarray, human_model: RobotModel,
         if name not in hmap and not name.startswith("lwr4_"):
             fixed[:, j] = robot.home[j]
     kin = Kinematics(robot)
-    gl, go = _grasp_centre(robot)
-    palm = robot.point_index("palm_center")
-    pl, po = kin.point_links[palm], kin.point_offsets[palm]
-    # The palm normal as a second point: from the palm centre through the grasp centre, a lever further.
-    gc_h = human.grasp_centre
-    pc_h = human.points[:, human.point_names.index("palm_center")]
-    n_h = gc_h - pc_h
-    n_h /= np.linalg.norm(n_h, axis=1, keepdims=True)
-    links = np.array([gl, pl])
-    offsets = np.vstack([go, po])
-    # Robot: the palm centre sits |gc - pc| behind its grasp centre; place it behind the human's centre.
-    c_r = kin.attached(robot.home, [gl, pl], [go, po], jacobian=False)[0][0]
-    depth = float(np.linalg.norm(c_r[0] - c_r[1]))
-    targets = np.stack([gc_h, gc_h - depth * n_h], axis=1)
+    links, offsets, targets = carry_targets(robot, kin, human)
     return track(robot, kin, links, offsets, targets, np.array([1.0, 1.0]), robot.home if q0 is None else q0,
                  base_pose=base_pose, fixed=fixed)

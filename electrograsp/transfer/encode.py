@@ -34,6 +34,11 @@ class Encoding:
     grasp_centre: np.ndarray
     flagged: np.ndarray
 
+    def slices(self, index) -> Encoding:
+        """The encoding at the time slices ``index`` (a slice or indices)."""
+        return Encoding(self.t[index], self.point_names, self.uvp[index], self.points[index], self.coverage[index],
+                        self.grasp_centre[index], self.flagged[index])
+
     def select(self, names) -> Encoding:
         """The encoding of the named points only, in that order."""
         idx = [self.point_names.index(n) for n in names]

@@ -39,7 +39,7 @@ from .encode import Encoding, encode, resample
 from .profiles import TransferProfile
 
 __all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration", "load_plan", "place_base",
-           "plan_transfer", "rigid_links"]
+           "plan_transfer", "rigid_links", "smooth_trajectory"]
 
 log = logging.getLogger(__name__)
 
@@ -133,25 +133,15 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
     """The initial trajectory: the arm carries the grasp centre and the palm's normal along the human's with
     the hand open, and the grasp at the end is the fingertip mapping's (started from there)."""
     from ._ik import track
-    from .baselines import _grasp_centre
+    from .baselines import carry_targets
 
     kin = Kinematics(model)
-    gl, go = _grasp_centre(model)
-    palm = model.point_index("palm_center")
-    pl, po = kin.point_links[palm], kin.point_offsets[palm]
-    gc_h = human.grasp_centre
-    n_h = gc_h - human.points[:, human.point_names.index("palm_center")]
-    n_h /= np.linalg.norm(n_h, axis=1, keepdims=True)
-    c_r = kin.attached(model.home, [gl, pl], [go, po], jacobian=False)[0][0]
-    depth = float(np.linalg.norm(c_r[0] - c_r[1]))
+    links, offsets, targets = carry_targets(model, kin, human)
     hand = np.array([j for j in range(model.dof) if j not in set(arm_joints(model).tolist())], dtype=int)
-    fixed = np.full((len(gc_h), model.dof), np.nan)
+    fixed = np.full((len(targets), model.dof), np.nan)
     fixed[:, hand] = model.home[hand]
-    carry = track(model, kin, np.array([gl, pl]), np.vstack([go, po]), np.stack([gc_h, gc_h - depth * n_h], axis=1),
-                  np.array([1.0, 1.0]), model.home, base_pose=base, fixed=fixed)
-    grasp = fingertip_mapping(human.select(list(human.point_names)).__class__(
-        human.t[-1:], human.point_names, human.uvp[-1:], human.points[-1:], human.coverage[-1:],
-        human.grasp_centre[-1:], human.flagged[-1:]), pairs, model, base, q0=carry[-1])[0]
+    carry = track(model, kin, links, offsets, targets, np.array([1.0, 1.0]), model.home, base_pose=base, fixed=fixed)
+    grasp = fingertip_mapping(human.slices(slice(-1, None)), pairs, model, base, q0=carry[-1])[0]
     s = np.linspace(0.0, 1.0, len(carry))
     start = max(0.0, profile.finger_free_after - 0.25)
     u = np.clip((s - start) / max(1.0 - start, 1e-9), 0.0, 1.0)
@@ -159,20 +149,15 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
     return carry + blend * (grasp - carry[-1])
 
 
-def _preshaped(model: RobotModel, q: np.ndarray, profile: TransferProfile) -> np.ndarray:
-    """The naive transfer with the hand held at its home (open) posture during the reach, closing onto the
-    mapped grasp only after ``profile.finger_free_after`` of the motion (minimum-jerk blend): a robot hand
-    bigger than the human's would otherwise sweep its fingers through the object on the way."""
-    hand = np.array([j for j in range(model.dof) if j not in set(arm_joints(model).tolist())], dtype=int)
-    if not len(hand):
-        return q
-    s = np.linspace(0.0, 1.0, len(q))
-    start = max(0.0, profile.finger_free_after - 0.25)
-    u = np.clip((s - start) / max(1.0 - start, 1e-9), 0.0, 1.0)
-    blend = (u**3 * (10 - 15 * u + 6 * u**2))[:, None]
-    out = q.copy()
-    out[:, hand] = model.home[hand] + blend * (q[-1, hand] - model.home[hand])
-    return out
+def smooth_trajectory(model: RobotModel, q: np.ndarray):
+    """The ruckig time-parametrisation of a planned trajectory ``q (S, n)`` within the robot's limits (times
+    SMOOTH_SPEED), sampled every SMOOTH_CYCLE: through every few slices (SMOOTH_KNOTS of them and the last),
+    since ruckig through every slice stops at each small reversal of a joint, and the slices are a few mm
+    apart."""
+    steps = len(q)
+    stride = max(1, (steps - 1) // SMOOTH_KNOTS)
+    keep = np.unique(np.r_[np.arange(0, steps, stride), steps - 1])
+    return smooth(q[keep], Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE)
 
 
 def _schedule(profile: TransferProfile, steps: int) -> np.ndarray:
@@ -364,11 +349,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             "task_costs_final": {k: float(v[-1]) for k, v in res.task_costs.items()}}
     st = sq = None
     if smooth_plan:
-        # ruckig through every AICO slice stops at each small reversal of a joint; a knot every few slices
-        # keeps the path (the slices are a few mm apart) and lets it flow.
-        stride = max(1, profile.T // SMOOTH_KNOTS)
-        keep = np.unique(np.r_[np.arange(0, steps, stride), steps - 1])
-        traj = smooth(q[keep], Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE)
+        traj = smooth_trajectory(model, q)
         st, sq = np.asarray(traj.t), np.asarray(traj.q)
     info = {"planning_s": time.perf_counter() - t0, "profile": asdict(profile)}
     log.info("transfer %s -> %s (%s): %d sweeps (%s), final uv error median %.3f rad", demo.object_name, model.name,
