@@ -39,6 +39,8 @@ def add_parser(sub, common: argparse.ArgumentParser) -> None:
     m.add_argument("--initial", type=float, nargs=7, default=None, metavar="Q", help="start pose [rad] (default home)")
     m.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S seconds (default: Ctrl-C)")
     m.add_argument("--loss", type=float, default=0.0, help="drop this fraction of the measurements sent")
+    m.add_argument("--wait-quality", choices=("perfect", "ok", "bad"), default="perfect",
+                   help="quality the KRL program waits for before friStart (default perfect)")
     m.set_defaults(run=_mock)
     d = hs.add_parser("dry-run", parents=[common], help="stream a plan to the arm (FRI) and the hand (CAN)")
     d.add_argument("plan", type=Path, help="plan.npz (electrograsp transfer)")
@@ -50,6 +52,8 @@ def add_parser(sub, common: argparse.ArgumentParser) -> None:
     d.add_argument("--cycle-ms", type=float, default=1.0, help="FRI cycle [ms] (default 1)")
     d.add_argument("--can-interface", default="virtual", help="python-can interface of the hand bus")
     d.add_argument("--can-channel", default="electrograsp-hand", help="its channel")
+    d.add_argument("--mock-wait-quality", choices=("perfect", "ok", "bad"), default="perfect",
+                   help="quality the mock KRC's KRL program waits for before friStart (default perfect)")
     d.add_argument("-o", "--out", type=Path, default=Path("out") / "hil", help="recordings (default out/hil)")
     d.add_argument("--json", action="store_true", help="print the report as JSON")
     d.set_defaults(run=_dry_run)
@@ -60,11 +64,12 @@ def add_parser(sub, common: argparse.ArgumentParser) -> None:
 
 
 def _mock(args: argparse.Namespace) -> int:
-    from hil.fri import KrcConfig, LinkFaults, MockKrc
+    from hil.fri import FriQuality, KrcConfig, LinkFaults, MockKrc
     from hil.fri.handshake import Handshake
 
     cfg = KrcConfig(remote=args.remote, cycle_s=args.cycle_ms / 1e3, handshake=Handshake(args.handshake),
-                    initial=tuple(args.initial) if args.initial else None, faults_out=LinkFaults(loss=args.loss))
+                    initial=tuple(args.initial) if args.initial else None, faults_out=LinkFaults(loss=args.loss),
+                    krl_wait_quality=FriQuality[args.wait_quality.upper()])
     krc = MockKrc(cfg)
     print(f"mock KRC: {args.cycle_ms:g} ms cycle, sending to {args.remote[0]}:{args.remote[1]}", flush=True)
     try:
@@ -83,7 +88,8 @@ def _dry_run(args: argparse.Namespace) -> int:
     cfg = DryRunConfig(robot=args.robot or "lwr4_sdh", mock=args.mock, cycle_s=args.cycle_ms / 1e3,
                        fri_host="127.0.0.1" if args.mock else "0.0.0.0",  # noqa: S104 - a real KRC is remote
                        fri_port=args.port if args.port is not None else (0 if args.mock else 49938),
-                       can_interface=args.can_interface, can_channel=args.can_channel)
+                       can_interface=args.can_interface, can_channel=args.can_channel,
+                       mock_wait_quality=args.mock_wait_quality)
     report = dry_run(args.plan, args.out, cfg)
     if args.json:
         emit_json(report.to_dict())

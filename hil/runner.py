@@ -66,6 +66,7 @@ class DryRunConfig:
     speed_scale: float = 1.0  # the plan is played this much slower (< 1) ... faster is refused
     fri_faults: dict = field(default_factory=dict)  # hil.fri.LinkFaults fields for the mock's measurements
     mock_process: bool = True  # the mock KRC in its own process (as the real one is another machine)
+    mock_wait_quality: str = "perfect"  # quality the mock's KRL program waits for before friStart (perfect, ok, bad)
     seed: int = 0  # of the fault injectors
 
     def __post_init__(self) -> None:
@@ -73,6 +74,9 @@ class DryRunConfig:
             raise ConfigError(f"DryRunConfig.cycle_s must be in [0.001, 0.1] s, got {self.cycle_s}")
         if not 0 < self.speed_scale <= 1:
             raise ConfigError(f"DryRunConfig.speed_scale must be in (0, 1], got {self.speed_scale}")
+        if self.mock_wait_quality not in ("perfect", "ok", "bad"):
+            raise ConfigError("DryRunConfig.mock_wait_quality must be perfect, ok or bad, got "
+                              f"{self.mock_wait_quality!r}")
         if self.handshake not in ("stanford", "bool_flag"):
             raise ConfigError(f"DryRunConfig.handshake must be 'stanford' or 'bool_flag', got {self.handshake!r}")
 
@@ -191,7 +195,8 @@ def _krc_process(address: tuple[str, int], config: DryRunConfig, initial: np.nda
 
     cmd = [sys.executable, "-m", "hil.cli", "mock-lwr4", "--remote", f"{address[0]}:{address[1]}",
            "--cycle-ms", f"{1e3 * config.cycle_s:g}", "--handshake", config.handshake,
-           "--duration", f"{duration_s:.1f}", "--initial", *[f"{x:.12g}" for x in initial]]
+           "--duration", f"{duration_s:.1f}", "--wait-quality", config.mock_wait_quality,
+           "--initial", *[f"{x:.12g}" for x in initial]]
     if config.fri_faults.get("loss"):
         cmd += ["--loss", str(config.fri_faults["loss"])]
     log.info("mock KRC process: %s", " ".join(cmd))

@@ -17,6 +17,9 @@ from hil.runner import DryRunConfig, dry_run, replay
 #: the mock hand's threads share the interpreter with our remote and the mock KRC a core with the test run
 #: (the benchmark measures 1 ms).
 CYCLE_S = 0.05
+#: The mock KRL program starts at OK quality (a real one waits for PERFECT, which stalls of this VM can delay
+#: past the start timeout).
+WAIT = "ok"
 
 
 def _encoding(t: np.ndarray, names: tuple[str, ...]) -> Encoding:
@@ -45,7 +48,7 @@ def plan_file(request, tmp_path_factory):
 
 def test_dry_run_streams_arm_and_hand_and_records_everything(plan_file, tmp_path):
     path, model = plan_file
-    report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S))
+    report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S, mock_wait_quality=WAIT))
     assert report.ok, (report.arm_reason, report.hand_reason)
     fri = report.stats["fri"]
     from electrograsp.transfer import load_plan
@@ -68,7 +71,8 @@ def test_dry_run_and_replay_from_the_command_line(plan_file, tmp_path, capsys):
     if model.name != "lwr4_sdh":
         pytest.skip("one robot is enough for the command line")
     out = tmp_path / "run"
-    status = main(["hil", "dry-run", str(path), "--cycle-ms", str(1e3 * CYCLE_S), "-o", str(out), "--json"])
+    status = main(["hil", "dry-run", str(path), "--cycle-ms", str(1e3 * CYCLE_S), "--mock-wait-quality", WAIT,
+                   "-o", str(out), "--json"])
     data = json.loads(capsys.readouterr().out)
     assert status == 0 and data["ok"]
     assert main(["hil", "replay", str(out), "--json"]) == 0
@@ -98,7 +102,7 @@ def test_a_hand_that_stops_answering_holds_the_arm(plan_file, tmp_path, monkeypa
         self.failed = "ReplyTimeoutError: the hand did not answer (injected)"
 
     monkeypatch.setattr(runner._Hand, "run", failing)
-    report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S))
+    report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S, mock_wait_quality=WAIT))
     monkeypatch.setattr(runner._Hand, "run", original)
     assert not report.ok and not report.hand_ok and "injected" in report.hand_reason
     assert report.arm_status == "safety_hold"
