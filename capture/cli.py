@@ -187,9 +187,11 @@ def add_transfer_parser(sub, common: argparse.ArgumentParser) -> None:
 
 
 def _transfer(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from electrograsp.electrostatics import BakeParams, charge
     from electrograsp.objects import named
-    from electrograsp.transfer import encode_demonstration, plan_transfer, profile
+    from electrograsp.transfer import encode_demonstration, plan_transfer, profile, standing_frame
 
     from .session import load_session
 
@@ -207,7 +209,10 @@ def _transfer(args: argparse.Namespace) -> int:
         with bake_progress(args.quiet, desc=f"bake {args.object}") as progress:
             field = charge(mesh).bake(params=bake, progress=progress)
         target = args.object
-    plan = plan_transfer(demo, args.robot, field, prof, object_mesh=mesh, human=human, target=target)
+    # The other object stands where the demonstrated one stood: the demonstration's positions move into its frame.
+    target_from_demo = standing_frame(session.object_mesh.bounds, mesh.bounds)
+    plan = plan_transfer(demo, args.robot, field, prof, object_mesh=mesh, human=human.moved(target_from_demo),
+                         target=target, world_from_object=demo.world_from_object @ np.linalg.inv(target_from_demo))
     plan.save(args.out)
     summary = {"plan": str(args.out), **plan.summary()}
     if args.json:

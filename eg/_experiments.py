@@ -144,8 +144,9 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         plan_transfer,
         point_pairs,
         profile,
+        standing_frame,
     )
-    from electrograsp.transfer.plan import SMOOTH_CYCLE, _angle, smooth_trajectory
+    from electrograsp.transfer.plan import SMOOTH_CYCLE, _angle, executed_trajectory
 
     t0 = time.perf_counter()
     session = ctx.session(exp.session)
@@ -160,9 +161,13 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     mesh, mesh_key = target_mesh(ctx, exp)
     fld = ctx.field(mesh_key, mesh)
     model = robots.load(exp.robot)
-    table = (demo.object_from_world() @ np.array([0.0, 0.0, 0.0, 1.0]))[2]
+    # The target stands where the demonstrated object stood (the same table spot, bottoms level); the
+    # demonstration's positions move into its frame, its electric coordinates stay as they are.
+    target_from_session = standing_frame(session.object_mesh.bounds, mesh.bounds)
+    human = human.moved(target_from_session)
+    world_from_object = demo.world_from_object @ np.linalg.inv(target_from_session)
+    table = (np.linalg.inv(world_from_object) @ np.array([0.0, 0.0, 0.0, 1.0]))[2]
     base_nominal = place_base(model, human, table)  # object_from_base for the nominal object pose
-    world_from_object = demo.world_from_object
     base_world = world_from_object @ base_nominal
     # The object moved on the table (about its own vertical axis): the robot stays.
     delta = perturbation(seed)
@@ -193,7 +198,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
             q = joint_mapping(human, qh, demo.model(), model, object_from_base)
         else:
             raise ValueError(f"unknown method {method!r}")
-        sq = np.asarray(smooth_trajectory(model, q).q)
+        sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj)[0].q)
     plan_s = time.perf_counter() - t0
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in pairs])

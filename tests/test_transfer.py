@@ -11,6 +11,8 @@ from electrograsp.errors import InvalidInputError
 from electrograsp.kinematics import Kinematics
 from electrograsp.objects import named
 from electrograsp.transfer import (
+    arm_joints,
+    closing_direction,
     encode,
     encode_demonstration,
     fingertip_mapping,
@@ -20,8 +22,9 @@ from electrograsp.transfer import (
     plan_transfer,
     point_pairs,
     profile,
+    standing_frame,
 )
-from electrograsp.transfer.plan import _angle
+from electrograsp.transfer.plan import MAX_BASE_REACH, MIN_BASE_DISTANCE, _angle
 
 T = 30  # AICO steps of the test transfers (the demos use 100)
 
@@ -73,8 +76,14 @@ def test_base_is_placed_on_the_table_behind_the_hands_start(demo, sphere_field):
     gc = model.config["grasp_center"]
     c = Kinematics(model).attached(model.home, [model.link_index(gc["link"])], [gc["offset"]], jacobian=False)[0][0, 0]
     c_obj = base[:3, :3] @ c + base[:3, 3]
-    if np.linalg.norm(base[:2, 3]) > 0.5 + 1e-9:  # not pushed out by the minimum distance
-        assert np.allclose(c_obj[:2], enc.grasp_centre[0, :2], atol=1e-9)
+    reach = np.linalg.norm(base[:2, 3] - enc.grasp_centre[-1, :2])
+    assert reach <= MAX_BASE_REACH + 1e-9 and np.linalg.norm(base[:2, 3]) >= MIN_BASE_DISTANCE - 1e-9
+    # The home grasp centre faces the object along the human's approach (final to start, horizontally).
+    approach = enc.grasp_centre[0, :2] - enc.grasp_centre[-1, :2]
+    towards = c_obj[:2] - base[:2, 3]
+    assert towards @ -approach / np.linalg.norm(towards) / np.linalg.norm(approach) > 1 - 1e-9
+    if reach < MAX_BASE_REACH - 1e-9 and np.linalg.norm(base[:2, 3]) > MIN_BASE_DISTANCE + 1e-9:
+        assert np.allclose(c_obj[:2], enc.grasp_centre[0, :2], atol=1e-9)  # neither bound moved it
 
 
 def test_a_short_transfer_reaches_the_human_coordinates_and_round_trips(demo, sphere_field, tmp_path):
@@ -91,8 +100,13 @@ def test_a_short_transfer_reaches_the_human_coordinates_and_round_trips(demo, sp
     err = _angle(planned.uvp[-1], h[-1])
     assert np.allclose(err, plan.uv_error()[-1]) and np.median(err) < 0.12
     assert plan.aico["cost"] < plan.aico["cost_start"]
-    # The smoothed plan starts and ends at the plan's ends, at rest, within the joint limits.
-    assert np.allclose(plan.smooth_q[0], plan.q[0], atol=1e-6) and np.allclose(plan.smooth_q[-1], plan.q[-1], atol=1e-6)
+    # The smoothed plan (the staged execution) starts at the plan's start and ends with the arm at the grasp and
+    # each finger at the grasp or short of it (opened against its closing direction), within the limits.
+    assert np.allclose(plan.smooth_q[0], plan.q[0], atol=1e-6)
+    arm = arm_joints(model)
+    assert np.allclose(plan.smooth_q[-1][arm], plan.q[-1][arm], atol=1e-3)
+    assert np.all((plan.smooth_q[-1] - plan.q[-1]) * closing_direction(model) <= 1e-6)
+    assert np.all(plan.smooth_q >= model.lower - 1e-9) and np.all(plan.smooth_q <= model.upper + 1e-9)
     path = tmp_path / "plan.npz"
     plan.save(path)
     back = load_plan(path)
@@ -105,9 +119,15 @@ def test_the_same_encoding_plans_onto_another_object_without_retuning(demo, sphe
     human, _ = encode_demonstration(demo, sphere_field, T + 1)
     cache = tmp_path_factory.mktemp("can")
     can = charge(named("soda_can"), cache=cache).bake(params=BakeParams(resolution=32, margin=2.0), cache=cache)
-    plan = plan_transfer(demo, "lwr4_sdh", can, prof, human=human)
+    # The can stands where the sphere stood: the demonstration's positions move into the can's frame.
+    moved = standing_frame(named("sphere").bounds, named("soda_can").bounds)
+    plan = plan_transfer(demo, "lwr4_sdh", can, prof, human=human.moved(moved),
+                         world_from_object=demo.world_from_object @ np.linalg.inv(moved))
     assert plan.object_name == "sphere" and np.isfinite(plan.q).all()
     assert np.array_equal(plan.human.uvp, human.uvp)
+    bottom = plan.world_from_object @ np.array([0.0, 0.0, named("soda_can").bounds[0, 2], 1.0])
+    table = demo.world_from_object @ np.array([0.0, 0.0, named("sphere").bounds[0, 2], 1.0])
+    assert bottom[2] == pytest.approx(table[2])  # on the same table
     assert np.median(plan.uv_error()[-1]) < 0.3
 
 

@@ -142,7 +142,7 @@ class VerifyParams:
     finger_friction: float = 1.0  # Coulomb friction of every robot link (rubber pads)
     table_friction: float = 0.5  # Coulomb friction of the table top
     spinning_friction: float = 0.003  # [m] torsional friction of object and fingers (resists spinning in a pinch)
-    rolling_friction: float = 0.0  # [m] rolling friction of object and fingers
+    rolling_friction: float = 0.001  # [m] rolling resistance arm of object and fingers (a plastic ball on wood: ~1 mm)
     object_collision: ObjectCollision = "auto"  # "auto": hull if convex, else V-HACD; or "hull" / "vhacd"
     table_half_extents: tuple[float, float, float] = (0.4, 0.4, 0.02)  # [m] the table box, centred under the object
     position_gain: float = 0.2  # POSITION_CONTROL position gain (fraction of the error corrected per step)

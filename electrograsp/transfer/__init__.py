@@ -3,20 +3,24 @@
 - :mod:`.encode` electric coordinates and coverage of a motion; :mod:`.correspondence` which robot point
   takes which human point's targets; :mod:`.profiles` named weight profiles (grasp styles);
   :mod:`.plan` the transfer itself (base placement, AICO, ruckig); :mod:`.baselines` joint-to-joint and
-  fingertip-position mappings (the paper's section II-B), the latter also the naive initialisation.
+  fingertip-position mappings (the paper's section II-B), the latter also the naive initialisation;
+  :mod:`.approach` how a planned grasp is executed (pre-shape, collision-free reach to a pre-grasp, straight
+  approach along the palm normal, closing to just short of the object).
 
 The core takes a :class:`Demonstration` (times, human joints, object pose); ``capture.session`` sessions
 convert to one with ``capture.session.Session.demonstration()``.
 """
 
+from .approach import ApproachParams, Execution, execute_grasp
 from .baselines import JOINT_MAPS, closing_direction, fingertip_mapping, joint_mapping
 from .correspondence import PointPair, point_pairs
-from .encode import Encoding, encode, resample
+from .encode import Encoding, encode, resample, standing_frame
 from .plan import (
     Demonstration,
     TransferPlan,
     arm_joints,
     encode_demonstration,
+    executed_trajectory,
     load_plan,
     place_base,
     plan_transfer,
@@ -24,6 +28,7 @@ from .plan import (
 )
 from .profiles import PROFILES, TransferProfile, profile
 
-__all__ = ["JOINT_MAPS", "PROFILES", "Demonstration", "Encoding", "PointPair", "TransferPlan", "TransferProfile",
-           "arm_joints", "closing_direction", "encode", "encode_demonstration", "fingertip_mapping", "joint_mapping",
-           "load_plan", "place_base", "plan_transfer", "point_pairs", "profile", "resample", "rigid_links"]
+__all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "Demonstration", "Encoding", "Execution", "PointPair",
+           "TransferPlan", "TransferProfile", "arm_joints", "closing_direction", "encode", "encode_demonstration",
+           "execute_grasp", "executed_trajectory", "fingertip_mapping", "joint_mapping", "load_plan", "place_base",
+           "plan_transfer", "point_pairs", "profile", "resample", "rigid_links", "standing_frame"]

@@ -17,7 +17,7 @@ from ..errors import InvalidInputError
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 
-__all__ = ["Encoding", "encode", "resample"]
+__all__ = ["Encoding", "encode", "resample", "standing_frame"]
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,23 @@ class Encoding:
         idx = [self.point_names.index(n) for n in names]
         return Encoding(self.t, tuple(names), self.uvp[:, idx], self.points[:, idx], self.coverage,
                         self.grasp_centre, self.flagged[:, idx])
+
+    def moved(self, new_from_old: np.ndarray) -> Encoding:
+        """The same encoding with its positions (points, grasp centre) in another object frame: ``new_from_old``
+        (4, 4) maps this frame to the new one. The electric coordinates and coverage are the field's, unchanged."""
+        rot, trans = np.asarray(new_from_old, float)[:3, :3], np.asarray(new_from_old, float)[:3, 3]
+        return Encoding(self.t, self.point_names, self.uvp, self.points @ rot.T + trans, self.coverage,
+                        self.grasp_centre @ rot.T + trans, self.flagged)
+
+
+def standing_frame(source_bounds: np.ndarray, target_bounds: np.ndarray) -> np.ndarray:
+    """``target_from_source (4, 4)``: the frame change that stands a target object where a source object stood,
+    on the same table: both frames' z axes up, their lowest points (``bounds (2, 3)`` [m], own frames) level,
+    their origins on one vertical line. Moves a demonstration's positions onto another object (bottle to can:
+    both origins at the base; a sphere centred on its origin)."""
+    out = np.eye(4)
+    out[2, 3] = float(np.asarray(target_bounds)[0, 2] - np.asarray(source_bounds)[0, 2])
+    return out
 
 
 def resample(t: np.ndarray, q: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:

@@ -33,13 +33,14 @@ from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
+from .approach import ApproachParams, execute_grasp
 from .baselines import fingertip_mapping
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
 from .profiles import TransferProfile
 
-__all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration", "load_plan", "place_base",
-           "plan_transfer", "rigid_links", "smooth_trajectory"]
+__all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration", "executed_trajectory", "load_plan",
+           "place_base", "plan_transfer", "rigid_links", "smooth_trajectory", "table_box"]
 
 log = logging.getLogger(__name__)
 
@@ -56,6 +57,9 @@ SMOOTH_KNOTS = 20
 #: The base never comes closer than this to the object's axis, horizontally [m]: beside the table
 #: (TABLE_EXTENTS), not on it.
 MIN_BASE_DISTANCE = 0.5
+#: The base stands at most this far from the human's final grasp centre, horizontally [m] (an LWR4 reaches
+#: ~0.79 m from its shoulder axis; beyond ~0.7 m the arm is stretched near its joint limits).
+MAX_BASE_REACH = 0.7
 
 
 @dataclass(frozen=True)
@@ -107,7 +111,10 @@ def _rot_z(a: float) -> np.ndarray:
 def place_base(robot: RobotModel, human: Encoding, table_height: float) -> np.ndarray:
     """``object_from_base (4, 4)``: yaw about z so the home grasp centre lies towards the object from the base
     along the human's approach, the base on the table plane (object-frame z = ``table_height``), and the
-    home grasp centre over the human's start (horizontally)."""
+    home grasp centre over the human's start (horizontally): the robot starts where the human did, so the
+    naive transfer follows the human's path from home. The base stays between MIN_BASE_DISTANCE from the
+    object's axis and MAX_BASE_REACH from the human's final grasp centre (horizontally; a long reach
+    stretches the arm to its limits)."""
     kin = Kinematics(robot)
     gc = robot.config["grasp_center"]
     c = kin.attached(robot.home, [robot.link_index(gc["link"])], [gc["offset"]], jacobian=False)[0][0, 0]
@@ -123,6 +130,9 @@ def place_base(robot: RobotModel, human: Encoding, table_height: float) -> np.nd
     base = np.eye(4)
     base[:3, :3] = rot
     xy = start[:2] - (rot @ c)[:2]
+    reach = xy - end[:2]
+    if np.linalg.norm(reach) > MAX_BASE_REACH:
+        xy = end[:2] + reach / np.linalg.norm(reach) * MAX_BASE_REACH
     if np.linalg.norm(xy) < MIN_BASE_DISTANCE:
         xy = xy / max(np.linalg.norm(xy), 1e-12) * MIN_BASE_DISTANCE
     base[:3, 3] = [xy[0], xy[1], table_height]
@@ -147,6 +157,28 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
     u = np.clip((s - start) / max(1.0 - start, 1e-9), 0.0, 1.0)
     blend = (u**3 * (10 - 15 * u + 6 * u**2))[:, None]
     return carry + blend * (grasp - carry[-1])
+
+
+def table_box(table_z: float) -> trimesh.Trimesh:
+    """The table the object stands on (object frame, top at ``table_z``): TABLE_EXTENTS centred under the
+    object, as the verification's."""
+    box = trimesh.creation.box(extents=TABLE_EXTENTS)
+    box.apply_translation((0.0, 0.0, table_z - TABLE_EXTENTS[2] / 2.0))
+    return box
+
+
+def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
+                        table_z: float, obstacles: list[trimesh.Trimesh] = (),
+                        params: ApproachParams = ApproachParams()):  # noqa: B008 - frozen
+    """The ruckig trajectory that executes the grasp ``q (S, n)`` ends in (:func:`.approach.execute_grasp`:
+    reach a pre-grasp around the table and ``obstacles``, approach along the palm normal, close to just short
+    of ``mesh``; meshes in the object frame), within the robot's limits times SMOOTH_SPEED, sampled every
+    SMOOTH_CYCLE; returns (trajectory, execution)."""
+    inv = np.linalg.inv(object_from_base)
+    scene = [obstacle_from_mesh(m, inv) for m in (*obstacles, table_box(table_z))]
+    ex = execute_grasp(model, q, obstacle_from_mesh(mesh, inv), base_pose=object_from_base, table_z=table_z,
+                       scene=scene, params=params)
+    return smooth(ex.q, Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE), ex
 
 
 def smooth_trajectory(model: RobotModel, q: np.ndarray):
@@ -270,13 +302,17 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                   profile: TransferProfile = TransferProfile(),  # noqa: B008 - frozen
                   *, object_mesh: trimesh.Trimesh | None = None, obstacles: list[trimesh.Trimesh] = (),
                   object_from_base: np.ndarray | None = None, human: Encoding | None = None,
-                  smooth_plan: bool = True, target: str | None = None) -> TransferPlan:
+                  smooth_plan: bool = True, target: str | None = None, world_from_object: np.ndarray | None = None,
+                  approach: ApproachParams = ApproachParams()) -> TransferPlan:  # noqa: B008 - frozen
     """Plan ``demo`` for ``robot`` in ``field_`` (a baked field of the target object, object frame).
 
     ``object_mesh`` the target object (for collision; default the field's mesh); ``obstacles`` meshes in the
     object frame; ``object_from_base`` the robot's base (default :func:`place_base`); ``human`` a ready
     encoding (to transfer one demonstration onto another object: encode once in the demonstrated object's
-    field, plan in the new one's); ``target`` the grasped object's name for the record.
+    field, plan in the new one's: its positions moved into the new object's frame by :meth:`.Encoding.moved`
+    and :func:`.encode.standing_frame`); ``world_from_object`` where the grasped object stands (default the
+    demonstrated object's pose); ``target`` the grasped object's name for the record.
+    ``approach`` how the smoothed trajectory executes the planned grasp (:mod:`.approach`).
     """
     t0 = time.perf_counter()
     model = robots.load(robot) if isinstance(robot, str) else robot
@@ -329,9 +365,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
-        table_box = trimesh.creation.box(extents=TABLE_EXTENTS)
-        table_box.apply_translation((0.0, 0.0, table - TABLE_EXTENTS[2] / 2.0))
-        scene = [local(m) for m in (*obstacles, table_box)]
+        scene = [local(m) for m in (*obstacles, table_box(table))]
         obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
                            min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
         tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
@@ -349,12 +383,14 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             "task_costs_final": {k: float(v[-1]) for k, v in res.task_costs.items()}}
     st = sq = None
     if smooth_plan:
-        traj = smooth_trajectory(model, q)
+        traj, ex = executed_trajectory(model, q, mesh, base, table, obstacles, approach)
         st, sq = np.asarray(traj.t), np.asarray(traj.q)
+        aico["execution"] = {"finger_clearance_m": ex.finger_clearance, "knots": len(ex.q)}
     info = {"planning_s": time.perf_counter() - t0, "profile": asdict(profile)}
     log.info("transfer %s -> %s (%s): %d sweeps (%s), final uv error median %.3f rad", demo.object_name, model.name,
              profile.name, res.iterations, res.stop_reason,
              float(np.median(_angle(planned.uvp[-1], goal.uvp[-1]))))
     target_name = target or getattr(getattr(field_, "obj", None), "name", None) or demo.object_name
     return TransferPlan(model.name, profile.name, demo.object_name, human.t, q, init, base, pairs, human, planned,
-                        aico, st, sq, info, target_name, mesh, demo.world_from_object)
+                        aico, st, sq, info, target_name, mesh,
+                        demo.world_from_object if world_from_object is None else np.asarray(world_from_object, float))

@@ -1,0 +1,207 @@
+"""How a planned grasp is executed: reach a pre-grasp, approach along the palm normal, close to just short.
+
+A plan (the transfer's, or a baseline's) ends in a grasp posture ``q_T`` whose fingers touch the object.
+Driven there directly, the fingers arrive sideways and push a light object over before any grip forms.
+A robot grasp is therefore executed in stages, as real grasp pipelines do:
+
+1. **Pre-shape.** Each finger opens from ``q_T`` against its closing direction (the smallest opening of a
+   searched range) until all its links clear the object by ``clearance``; the open hand is ``q_open``.
+2. **Pre-grasp.** The palm backs off ``retreat`` along its normal (grasp centre minus palm centre at
+   ``q_T``), turned upwards where that would run into the table; three points of the palm follow that
+   straight line (damped least squares, warm-started from ``q_T``), so the palm does not turn.
+3. **Reach.** The planned motion, shifted in joint space by a smooth blend so that it ends at the
+   pre-grasp with the hand open, instead of at the grasp.
+4. **Approach** along the line, hand open; then **close** the fingers from ``q_open`` to ``contact_gap``
+   short of the object: the force-limited closing of the verification (or the real hand's grip command)
+   takes it from there.
+
+The result is a sequence of knots with the slice each stage ends at; :func:`execution_knots` samples the
+reach so that ruckig (which stops at every knot's small reversals) gets few knots where the motion is free
+and every knot where it must be straight.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..kinematics import Kinematics
+from ..kinematics.collision import CollisionModel, Obstacle
+from ..kinematics.model import RobotModel
+from ._ik import track
+from .baselines import closing_direction
+
+__all__ = ["ApproachParams", "Execution", "execute_grasp"]
+
+#: IK steps per knot of the approach line.
+LINE_SUBSTEPS = 4
+#: Spread of the three palm points that hold the palm's orientation along the line [m].
+PALM_SPREAD = 0.05
+
+
+@dataclass(frozen=True)
+class ApproachParams:
+    """Numbers of the staged execution (see the module docstring)."""
+
+    clearance: float = 0.012  # [m] every finger link at least this far from the object in the pre-shape
+    contact_gap: float = 0.005  # [m] the executed closing stops this far short of the object
+    retreat: float = 0.08  # [m] the pre-grasp's palm backs off this far along its normal
+    open_span: float = 1.2  # [rad] largest opening of a closing joint searched (within its limits)
+    open_samples: int = 25  # openings searched, evenly in [0, open_span]
+    table_margin: float = 0.03  # [m] the pre-grasp's grasp centre stays this far above the table top
+    shift_by: float = 0.5  # the reach is the plan shifted by the retreat in full from this fraction on
+    preshape_by: float = 0.4  # the hand reaches its pre-shape by this fraction of the reach, then holds it
+    reach_knots: int = 16  # knots of the reach (the planned motion, shifted, then re-planned)
+    reach_safe_distance: float = 0.02  # [m] hinge distance of every link to the object and obstacles in the reach
+    reach_collision: float = 1e-2  # rho of the reach's collision hinge (as the transfer's)
+    reach_goal: float = 1e4  # rho of the pre-grasp posture at the reach's end [1/rad^2]
+    reach_prior: float = 1e3  # W = reach_prior x I: smoothness of the reach
+    reach_iterations: int = 15  # AICO sweeps of the reach at most
+    approach_knots: int = 6  # knots of the straight approach
+    close_knots: int = 3  # knots of the closing
+
+    def __post_init__(self) -> None:
+        for name in ("clearance", "retreat", "open_span", "table_margin"):
+            if not getattr(self, name) > 0:
+                raise InvalidInputError(f"ApproachParams.{name} must be > 0, got {getattr(self, name)!r}")
+        if not 0 <= self.contact_gap < self.clearance:
+            raise InvalidInputError("ApproachParams needs 0 <= contact_gap < clearance, got "
+                                    f"{self.contact_gap!r} and {self.clearance!r}")
+        for name in ("open_samples", "reach_knots", "approach_knots", "close_knots"):
+            if getattr(self, name) < 2:
+                raise InvalidInputError(f"ApproachParams.{name} must be >= 2, got {getattr(self, name)!r}")
+
+
+@dataclass(frozen=True)
+class Execution:
+    """Knots ``q (K, n)`` [rad] of the executed grasp and the stages: ``pre_grasp`` the knot index where the
+    reach ends, ``contact`` where the approach ends (the hand open at the grasp); the last knot is the
+    closed-to-``contact_gap`` posture. ``q_open`` the pre-shape (n,), ``q_grasp`` the planned grasp (n,),
+    ``retreat_direction (3,)`` the approach line's direction (unit, object frame),
+    ``finger_clearance`` the smallest finger-object distance at the pre-shape [m]."""
+
+    q: np.ndarray
+    pre_grasp: int
+    contact: int
+    q_open: np.ndarray
+    q_grasp: np.ndarray
+    retreat_direction: np.ndarray
+    finger_clearance: float
+
+
+def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tuple[np.ndarray, list[str]]]:
+    """(closing joint indices, link names) per finger: a tip's chain of closing joints and the links they move."""
+    tips = [p for p in model.points if p.role.endswith("_tip")]
+    seen: set[int] = set()
+    out = []
+    act = [model.joint_names.index(n) for n in model.actuated]
+    for tip in tips:
+        link = kin.point_links[model.point_index(tip.name)]
+        chain = [j for j in np.flatnonzero(closing) if kin.ancestors[link, act[j]] and j not in seen]
+        if not chain:
+            continue
+        seen.update(chain)
+        moved = kin.ancestors[:, [act[j] for j in chain]].any(axis=1)
+        out.append((np.array(chain), [model.link_names[i] for i in np.flatnonzero(moved)]))
+    return out
+
+
+def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacle, p: ApproachParams):
+    """(q_open, q_contact, clearance): per finger the smallest opening clearing ``p.clearance``, and the
+    largest clearing only ``p.contact_gap`` (at most the planned grasp)."""
+    alphas = np.linspace(0.0, p.open_span, p.open_samples)
+    span = alphas[:, None] * -closing[None, :]
+    qs = np.clip(q_grasp[None, :] + span, model.lower, model.upper)
+    q_open, q_contact = q_grasp.copy(), q_grasp.copy()
+    worst = np.inf
+    for joints, links in fingers:
+        d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=cm.prims_of(links)).distance.min(axis=1)
+        ok = np.flatnonzero(d >= p.clearance)
+        k_open = int(ok[0]) if len(ok) else len(alphas) - 1
+        touch = np.flatnonzero(d >= p.contact_gap)
+        k_touch = int(touch[0]) if len(touch) else k_open
+        q_open[joints] = qs[k_open, joints]
+        q_contact[joints] = qs[min(k_touch, k_open), joints]
+        worst = min(worst, float(d[k_open]))
+    return q_open, q_contact, worst
+
+
+def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle],
+                  p: ApproachParams) -> np.ndarray:
+    """AICO from ``reach[0]`` (fixed) to the pre-grasp ``reach[-1]`` (a final posture target) through the
+    shifted plan ``reach`` (the initialisation), every link kept off the object and obstacles; the last knot
+    is the pre-grasp itself."""
+    from ..planning import Aico, AicoParams, Task
+    from ..planning.maps import CollisionMap, JointLimitMap
+    from ..planning.task import PostureMap
+
+    n = model.dof
+    tasks = [Task(PostureMap(n), rho=p.reach_goal, target=reach[-1], final_only=True, name="pre_grasp")]
+    col = CollisionMap(model, obstacles, safe_distance=p.reach_safe_distance,
+                       min_distance=0.5 * p.reach_safe_distance, collision=cm)
+    tasks.append(Task(col, rho=p.reach_collision, target=np.zeros(col.dim), name="collision"))
+    tasks.append(Task(JointLimitMap(model), rho=1e4, target=np.zeros(n), name="limits"))
+    res = Aico(AicoParams(T=len(reach) - 1, max_iterations=p.reach_iterations), reach[0], W=np.eye(n) * p.reach_prior,
+               tasks=tasks, init=reach).solve()
+    out = np.clip(res.q, model.lower, model.upper)
+    out[-1] = reach[-1]
+    return out
+
+
+def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_pose: np.ndarray,
+                  table_z: float, scene: list[Obstacle] = (),
+                  params: ApproachParams = ApproachParams()) -> Execution:  # noqa: B008 - frozen
+    """The staged execution of ``q_plan (S, n)`` (its last slice the grasp) for the object ``obj`` (an fcl
+    obstacle in the robot's BASE frame), around ``scene`` (the table and obstacles, base frame);
+    ``base_pose (4, 4)`` the base in the object frame, ``table_z`` the table top there [m]."""
+    q_plan = np.asarray(q_plan, dtype=float)
+    if q_plan.ndim != 2 or q_plan.shape[1] != model.dof or len(q_plan) < 2:
+        raise InvalidInputError(f"execute_grasp needs q_plan of shape (S >= 2, {model.dof}), got {q_plan.shape}")
+    kin = Kinematics(model)
+    cm = CollisionModel(model, kin)
+    closing = closing_direction(model)
+    q_grasp = np.clip(q_plan[-1], model.lower, model.upper)
+    fingers = _fingers(model, kin, closing)
+    q_open, q_contact, clear = _open_hand(model, cm, q_grasp, closing, fingers, obj, params)
+    # The approach line: the palm's normal at the grasp, the base-frame points mapped to the object frame.
+    gc = model.config["grasp_center"]
+    gl = model.link_index(gc["link"])
+    palm = model.point_index("palm_center")
+    rot, trans = base_pose[:3, :3], base_pose[:3, 3]
+    pts = kin.attached(q_grasp, [gl, kin.point_links[palm]], [gc["offset"], kin.point_offsets[palm]],
+                       jacobian=False)[0][0] @ rot.T + trans
+    normal = pts[0] - pts[1]
+    normal /= max(np.linalg.norm(normal), 1e-12)
+    back = -normal
+    if pts[0][2] + params.retreat * back[2] < table_z + params.table_margin:  # would run into the table: go up
+        back[2] = max(back[2], 0.0) + 1.0
+        back /= np.linalg.norm(back)
+    # Three palm points (grasp centre and two off it) keep the palm's orientation along the line.
+    links = np.array([gl, gl, gl])
+    offs = np.asarray(gc["offset"], float) + PALM_SPREAD * np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    ref = kin.attached(q_grasp, links, offs, jacobian=False)[0][0] @ rot.T + trans
+    # Tracked in LINE_SUBSTEPS times finer steps than the knots: each warm-started step then converges.
+    steps = np.linspace(0.0, 1.0, (params.approach_knots - 1) * LINE_SUBSTEPS + 1)
+    targets = ref[None] + (steps[:, None, None] * params.retreat) * back[None, None, :]
+    fixed = np.full((len(steps), model.dof), np.nan)
+    hand = np.flatnonzero([not n.startswith("lwr4_") for n in model.actuated])
+    fixed[:, hand] = q_open[hand]
+    line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
+                 fixed=fixed)[::LINE_SUBSTEPS][::-1]
+    q_pre = line[0]
+    # The reach: the plan shifted (smoothly, from nothing at the start) to end at the pre-grasp.
+    idx = np.unique(np.linspace(0, len(q_plan) - 1, params.reach_knots).round().astype(int))
+    s = idx / (len(q_plan) - 1)
+    b = np.clip(s / params.shift_by, 0.0, 1.0)
+    blend = (b**3 * (10 - 15 * b + 6 * b**2))[:, None]
+    reach = np.clip(q_plan[idx] + blend * (q_pre - q_plan[-1]), model.lower, model.upper)
+    # The hand pre-shapes early and holds it: fingers moving past the object knock light objects over.
+    u = np.clip(s / params.preshape_by, 0.0, 1.0)
+    shape = (u**3 * (10 - 15 * u + 6 * u**2))[:, None]
+    reach[:, hand] = q_plan[0, hand] + shape * (q_open[hand] - q_plan[0, hand])
+    reach = _replan_reach(model, cm, reach, [obj, *scene], params)
+    closing_knots = q_open + np.linspace(0.0, 1.0, params.close_knots)[1:, None] * (q_contact - q_open)
+    q = np.vstack([reach[:-1], line, closing_knots])
+    return Execution(q, len(reach) - 1, len(reach) - 1 + len(line) - 1, q_open, q_grasp, -back, clear)

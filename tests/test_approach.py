@@ -1,0 +1,130 @@
+"""Staged grasp execution: pre-shape clearance, a straight approach with the palm's orientation kept, a
+collision-free reach, and the frame that stands another object where the demonstrated one stood."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from electrograsp import robots
+from electrograsp.errors import InvalidInputError
+from electrograsp.kinematics import Kinematics, obstacle_from_mesh
+from electrograsp.kinematics.collision import CollisionModel
+from electrograsp.objects import named
+from electrograsp.transfer import Encoding, closing_direction, standing_frame
+from electrograsp.transfer._ik import track
+from electrograsp.transfer.approach import ApproachParams, execute_grasp
+from electrograsp.transfer.plan import rigid_links, table_box
+
+#: Straightness of the approach line and constancy of the palm's orientation along it (IK tolerances).
+LINE_TOL = 2e-3  # [m]
+TURN_TOL_DEG = 1.0
+#: The set-up's grasp centre above the sphere's centre [m]: the fingers at home cut into the sphere, the palm clears it.
+GRASP_HEIGHT = 0.02
+
+
+@pytest.fixture(scope="module")
+def top_grasp():
+    """The SDH over a 4 cm sphere standing on a table, grasp centre GRASP_HEIGHT over the sphere's centre, palm normal
+    down, fingers at home (which cuts into the sphere: the pre-shape must open them)."""
+    model = robots.load("lwr4_sdh")
+    kin = Kinematics(model)
+    mesh = named("sphere")
+    table_z = float(mesh.bounds[0, 2])
+    base = np.eye(4)
+    base[:3, :3] = np.diag([-1.0, -1.0, 1.0])  # the LWR4's home reaches along its -x: turned to face the sphere
+    base[:3, 3] = [-0.55, 0.0, table_z]
+    gc = model.config["grasp_center"]
+    gl = model.link_index(gc["link"])
+    palm = model.point_index("palm_center")
+    links = np.array([gl, kin.point_links[palm]])
+    offs = np.vstack([gc["offset"], kin.point_offsets[palm]])
+    home = kin.attached(model.home, links, offs, jacobian=False)[0][0]
+    depth = np.linalg.norm(home[0] - home[1])
+    start = home @ base[:3, :3].T + base[:3, 3]
+    goal = np.array([[0.0, 0.0, GRASP_HEIGHT], [0.0, 0.0, GRASP_HEIGHT + depth]])
+    path = start[None] + np.linspace(0.0, 1.0, 30)[:, None, None] * (goal - start)[None]
+    grasp = track(model, kin, links, offs, path, np.ones(2), model.home, base_pose=base)[-1]
+    reached = kin.attached(grasp, links, offs, jacobian=False)[0][0] @ base[:3, :3].T + base[:3, 3]
+    assert np.abs(reached - goal).max() < 1e-3  # the set-up itself is right
+    q_plan = model.home + np.linspace(0.0, 1.0, 21)[:, None] * (grasp - model.home)
+    inv = np.linalg.inv(base)
+    obj = obstacle_from_mesh(mesh, inv)
+    scene = [obstacle_from_mesh(table_box(table_z), inv)]
+    return model, kin, mesh, base, table_z, q_plan, obj, scene
+
+
+def test_pre_shape_clears_the_object_and_the_closing_stops_short(top_grasp):
+    model, kin, _mesh, base, table_z, q_plan, obj, scene = top_grasp
+    p = ApproachParams()
+    ex = execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=scene, params=p)
+    cm = CollisionModel(model, kin)
+    fingers = [n for n in model.link_names if n not in rigid_links(model)]
+    prims = cm.prims_of(fingers)
+    before = cm.obstacle_distances_batch(q_plan[-1:], [obj], gradient=False, prims=prims).distance.min()
+    assert before < p.clearance  # the planned grasp's fingers are close (else the test proves nothing)
+    at_open = cm.obstacle_distances_batch(ex.q_open[None], [obj], gradient=False, prims=prims).distance.min()
+    assert at_open >= p.clearance - 1e-6
+    at_end = cm.obstacle_distances_batch(ex.q[-1][None], [obj], gradient=False, prims=prims).distance.min()
+    assert p.contact_gap - 1e-6 <= at_end <= at_open
+    # Opening only moves closing joints, against their closing direction.
+    closing = closing_direction(model)
+    moved = ex.q_open - ex.q_grasp
+    assert np.all(moved[closing == 0] == 0)
+    assert np.all(moved * closing <= 1e-12)
+
+
+def test_approach_is_a_straight_line_along_the_palm_normal_without_turning(top_grasp):
+    model, kin, _mesh, base, table_z, q_plan, obj, scene = top_grasp
+    p = ApproachParams()
+    ex = execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=scene, params=p)
+    line = ex.q[ex.pre_grasp:ex.contact + 1]
+    gl = model.link_index(model.config["grasp_center"]["link"])
+    poses = kin.link_poses(line)[:, gl]
+    pos = poses[:, :3, :3] @ np.asarray(model.config["grasp_center"]["offset"]) + poses[:, :3, 3]
+    pos = pos @ base[:3, :3].T + base[:3, 3]
+    # From the pre-grasp down to the grasp: top grasp, so the line goes straight down by the retreat.
+    d = pos[-1] - pos[0]
+    assert np.linalg.norm(d) == pytest.approx(p.retreat, abs=LINE_TOL)
+    assert d / np.linalg.norm(d) @ np.array([0.0, 0.0, -1.0]) > 0.99
+    off_line = np.cross(pos - pos[0], d / np.linalg.norm(d))
+    assert np.linalg.norm(off_line, axis=1).max() < LINE_TOL
+    rel = np.einsum("ji,kjl->kil", poses[0, :3, :3], poses[:, :3, :3])
+    angle = np.degrees(np.arccos(np.clip((np.trace(rel, axis1=1, axis2=2) - 1) / 2, -1, 1)))
+    assert angle.max() < TURN_TOL_DEG
+
+
+def test_reach_starts_at_the_plans_start_and_keeps_every_link_off_object_and_table(top_grasp):
+    model, kin, _mesh, base, table_z, q_plan, obj, scene = top_grasp
+    ex = execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=scene)
+    assert np.allclose(ex.q[0], q_plan[0])
+    cm = CollisionModel(model, kin)
+    reach = ex.q[:ex.pre_grasp + 1]
+    # Dense in joint space between the knots (ruckig passes through them, close to straight in between).
+    dense = np.concatenate([a + np.linspace(0, 1, 10)[:, None] * (b - a) for a, b in zip(reach[:-1], reach[1:],
+                                                                                          strict=True)])
+    d = cm.obstacle_distances_batch(dense, [obj, *scene], gradient=False).distance
+    assert d.min() > 0.0
+
+
+def test_bad_plans_and_parameters_are_refused(top_grasp):
+    model, _kin, _mesh, base, table_z, q_plan, obj, _scene = top_grasp
+    with pytest.raises(InvalidInputError, match="q_plan of shape"):
+        execute_grasp(model, q_plan[:, :5], obj, base_pose=base, table_z=table_z)
+    with pytest.raises(InvalidInputError, match="contact_gap < clearance"):
+        ApproachParams(contact_gap=0.02, clearance=0.01)
+    with pytest.raises(InvalidInputError, match="retreat"):
+        ApproachParams(retreat=0.0)
+
+
+def test_standing_frame_levels_the_bottoms_and_moved_round_trips():
+    sphere, can = named("sphere"), named("soda_can")
+    t = standing_frame(can.bounds, sphere.bounds)  # the can's frame -> the sphere's
+    bottom_can = np.array([0.0, 0.0, can.bounds[0, 2], 1.0])
+    assert (t @ bottom_can)[2] == pytest.approx(sphere.bounds[0, 2])
+    rng = np.random.default_rng(3)
+    enc = Encoding(np.arange(4.0), ("a", "b"), rng.normal(size=(4, 2, 3)), rng.normal(size=(4, 2, 3)),
+                   rng.uniform(size=4), rng.normal(size=(4, 3)), np.zeros((4, 2), bool))
+    back = enc.moved(t).moved(np.linalg.inv(t))
+    assert np.allclose(back.points, enc.points) and np.allclose(back.grasp_centre, enc.grasp_centre)
+    assert np.array_equal(enc.moved(t).uvp, enc.uvp)  # the coordinates are the field's: unchanged
