@@ -91,6 +91,12 @@ class Execution:
     finger_clearance: float
 
 
+def _smoothstep(x: np.ndarray) -> np.ndarray:
+    """The quintic 0 -> 1 over x in [0, 1] with zero slope and curvature at both ends (clamped outside)."""
+    u = np.clip(x, 0.0, 1.0)
+    return u**3 * (10 - 15 * u + 6 * u**2)
+
+
 def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tuple[np.ndarray, list[str]]]:
     """(closing joint indices, link names) per finger: a tip's chain of closing joints and the links they move."""
     tips = [p for p in model.points if p.role.endswith("_tip")]
@@ -194,12 +200,10 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     # The reach: the plan shifted (smoothly, from nothing at the start) to end at the pre-grasp.
     idx = np.unique(np.linspace(0, len(q_plan) - 1, params.reach_knots).round().astype(int))
     s = idx / (len(q_plan) - 1)
-    b = np.clip(s / params.shift_by, 0.0, 1.0)
-    blend = (b**3 * (10 - 15 * b + 6 * b**2))[:, None]
+    blend = _smoothstep(s / params.shift_by)[:, None]
     reach = np.clip(q_plan[idx] + blend * (q_pre - q_plan[-1]), model.lower, model.upper)
     # The hand pre-shapes early and holds it: fingers moving past the object knock light objects over.
-    u = np.clip(s / params.preshape_by, 0.0, 1.0)
-    shape = (u**3 * (10 - 15 * u + 6 * u**2))[:, None]
+    shape = _smoothstep(s / params.preshape_by)[:, None]
     reach[:, hand] = q_plan[0, hand] + shape * (q_open[hand] - q_plan[0, hand])
     reach = _replan_reach(model, cm, reach, [obj, *scene], params)
     closing_knots = q_open + np.linspace(0.0, 1.0, params.close_knots)[1:, None] * (q_contact - q_open)
