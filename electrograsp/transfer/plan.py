@@ -33,7 +33,7 @@ from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
-from .approach import ApproachParams, execute_grasp
+from .approach import ApproachParams, _smoothstep, execute_grasp
 from .baselines import fingertip_mapping
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
@@ -154,8 +154,7 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
     grasp = fingertip_mapping(human.slices(slice(-1, None)), pairs, model, base, q0=carry[-1])[0]
     s = np.linspace(0.0, 1.0, len(carry))
     start = max(0.0, profile.finger_free_after - 0.25)
-    u = np.clip((s - start) / max(1.0 - start, 1e-9), 0.0, 1.0)
-    blend = (u**3 * (10 - 15 * u + 6 * u**2))[:, None]
+    blend = _smoothstep((s - start) / max(1.0 - start, 1e-9))[:, None]
     return carry + blend * (grasp - carry[-1])
 
 
