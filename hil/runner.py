@@ -165,28 +165,6 @@ class _Hand:
             log.error("hand streaming failed: %s", self.failed)
 
 
-#: Interpreter switch interval during a run [s]: the hand's thread must not keep the FRI loop from the GIL
-#: for Python's default 5 ms (a 1 ms cycle would miss answers).
-SWITCH_INTERVAL_S = 1e-4
-
-
-@contextlib.contextmanager
-def _responsive_interpreter():
-    """A short GIL switch interval and a frozen, collected heap (no collection pauses) for the run."""
-    import gc
-    import sys
-
-    previous = sys.getswitchinterval()
-    gc.collect()
-    gc.freeze()
-    sys.setswitchinterval(SWITCH_INTERVAL_S)
-    try:
-        yield
-    finally:
-        sys.setswitchinterval(previous)
-        gc.unfreeze()
-
-
 @contextlib.contextmanager
 def _krc_process(address: tuple[str, int], config: DryRunConfig, initial: np.ndarray, duration_s: float):
     """``electrograsp hil mock-lwr4`` in a child process for the run's length; terminated on every path."""
@@ -260,6 +238,7 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
     from electrograsp import robots
     from electrograsp.transfer import load_plan
     from hil.fri import FriRemote, KrcConfig, LinkFaults, MockKrc, RemoteConfig
+    from hil.fri._rt import responsive_interpreter
     from hil.fri.handshake import Handshake
 
     out = Path(out)
@@ -294,7 +273,7 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
 
     t_start = time.perf_counter()
     with contextlib.ExitStack() as stack:
-        stack.enter_context(_responsive_interpreter())
+        stack.enter_context(responsive_interpreter())
         dev, order = stack.enter_context(_hand_devices(config, model, kind, hand_joints, hand_q[0], out))
         # The hand goes to the plan's first posture before the arm streams (and every code path of its
         # driver has run once, so nothing is loaded or compiled while the FRI loop is timed).

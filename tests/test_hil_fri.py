@@ -6,11 +6,15 @@ ending in its documented behaviour.
 Loopback runs use a 2 ms cycle, thresholds loosened for a loaded 2-core machine (``LENIENT_*``: on such a
 machine a Python remote misses up to a third of the answers in a bad second) except where a test is about
 them, the mock's spin off except in the dry runs (a spinning thread takes the GIL from the remote in the same
-process), and no timing asserts (those statistics live in bench/bench_hil_fri.py).
+process), and no timing asserts (those statistics live in bench/bench_hil_fri.py). Loopbacks run with a
+collected, frozen heap and a short GIL switch interval, as dry runs do; a test that needs a completed stream
+is re-run when the machine stalled it past the KRC's 10-cycle history (``retry_on_stall``).
 """
 
 from __future__ import annotations
 
+import functools
+import logging
 import struct
 import time
 from contextlib import contextmanager
@@ -61,6 +65,7 @@ from hil.fri import (
     save_records,
     setpoint,
 )
+from hil.fri._rt import responsive_interpreter
 from hil.fri.capture import LINKTYPE_RAW, PCAP_MAGIC_NS
 from hil.fri.handshake import read_request, request_for, write_request
 from hil.fri.mock_krc import SPIN_S
@@ -463,12 +468,43 @@ def model():
 def loopback(*, handshake: Handshake = Handshake.STANFORD, remote: dict | None = None, capture=None, **krc):
     rcfg = RemoteConfig(**{"host": "127.0.0.1", "port": 0, "handshake": handshake, "watchdog": LENIENT_WATCHDOG,
                            "peer_timeout_s": 0.5, "start_timeout_s": 3.0, **(remote or {})})
-    with FriRemote(rcfg, capture=capture) as r:
+    with responsive_interpreter(), FriRemote(rcfg, capture=capture) as r:
         kcfg = dict(remote=r.address, cycle_s=CYCLE, handshake=handshake, quality=LENIENT_QUALITY,
                     krl_wait_quality=FriQuality.OK, spin_s=0.0)
         kcfg.update(krc)
         with MockKrc(KrcConfig(**kcfg)) as k:
             yield r, k
+
+
+#: Runs of a loopback test before a stall of the machine counts as its failure.
+STALL_ATTEMPTS = 3
+
+
+class MachineStalled(Exception):
+    """The machine stalled this process past the KRC's history (its threads missed 10 answers in a row):
+    the KRC held, as a real one would, and the remote held with it. Not what the test is about."""
+
+
+def assert_completed(res) -> None:
+    """The stream completed; a hold whose only cause is a run of missed answers raises MachineStalled."""
+    if (res.status is StreamStatus.SAFETY_HOLD and res.events
+            and all(e.kind is EventKind.MISSED_ANSWERS for e in res.events)):
+        raise MachineStalled(res.reason)
+    assert res.status is StreamStatus.COMPLETED, res.reason
+
+
+def retry_on_stall(test):
+    """Re-run a loopback test (with fresh sockets, mock and remote) when the machine stalled it."""
+    @functools.wraps(test)
+    def run(*args, **kwargs):
+        for attempt in range(1, STALL_ATTEMPTS + 1):
+            try:
+                return test(*args, **kwargs)
+            except MachineStalled as exc:
+                logging.getLogger(__name__).warning("attempt %d of %d: %s", attempt, STALL_ATTEMPTS, exc)
+                last = exc
+        pytest.fail(f"the machine stalled the loopback in all {STALL_ATTEMPTS} attempts: {last}")
+    return run
 
 
 def plan_from(model, start, joint: int = 0, degrees: float = 4.0, scale: float = 0.5) -> np.ndarray:
@@ -488,6 +524,7 @@ def commanded_within_limits(model, res) -> None:
 
 
 @pytest.mark.parametrize("handshake", list(Handshake))
+@retry_on_stall
 def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path):
     cap = tmp_path / "run.pcap"
     with loopback(handshake=handshake, capture=cap, spin_s=SPIN_S) as (remote, krc):
@@ -495,7 +532,7 @@ def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path):
         assert remote.cycle_s == CYCLE and first.state is FriState.MON
         plan = plan_from(model, first.setpoint)
         res = remote.stream(plan)
-        assert res.status is StreamStatus.COMPLETED, res.reason
+        assert_completed(res)
         assert krc.state is FriState.MON and krc.counts["starts"] == 1 and krc.counts["stops"] == 1
         assert not krc.error and res.events == []
         r = res.records
@@ -521,7 +558,7 @@ def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path):
         # switch jump-free
         back = plan[::-1].copy()
         res2 = remote.stream(back)
-        assert res2.status is StreamStatus.COMPLETED, res2.reason
+        assert_completed(res2)
         last = remote.records()[-1]
         assert np.abs(last["setpoint"] - krc.plant.position).max() < 1e-3
         msr = remote.last
@@ -543,6 +580,7 @@ def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path):
                                atol=1e-6)
 
 
+@retry_on_stall
 def test_interpolation_error_on_mismatch_at_switch(model):
     with loopback() as (remote, krc):
         rec = remote.connect()
@@ -561,7 +599,7 @@ def test_interpolation_error_on_mismatch_at_switch(model):
         remote.idle(0.1)
         first = remote.connect()
         res = remote.stream(plan_from(model, first.setpoint, joint=3, degrees=-2.0))
-        assert res.status is StreamStatus.COMPLETED, res.reason
+        assert_completed(res)
 
 
 @pytest.mark.parametrize("what", ["velocity", "acceleration"])
@@ -665,12 +703,13 @@ def test_sockets_closed_on_every_path():
 
 
 # ---------------------------------------------------------------------- injected faults on the link
+@retry_on_stall
 def test_moderate_loss_degrades_quality_but_plan_completes(model):
     with loopback(faults_out=LinkFaults(loss=0.05), faults_in=LinkFaults(loss=0.05)) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=6.0)
         res = remote.stream(plan)
-        assert res.status is StreamStatus.COMPLETED, res.reason
+        assert_completed(res)
         r = res.records[res.records["phase"] == Phase.STREAMING]
         assert r["gap"].max() >= 1  # measurements lost: plan samples skipped, never replayed late
         np.testing.assert_array_equal(np.diff(r["plan_index"]), r["gap"][1:] + 1)
@@ -687,8 +726,11 @@ def test_quality_collapse_makes_the_krc_leave_cmd(model):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=8.0)
 
-        def cut(rec):
-            if rec.plan_index == 60 and not krc.link_in.pending():
+        cut_at = []
+
+        def cut(rec):  # from sample 60 on, once (a late cycle may skip sample 60 itself)
+            if rec.plan_index >= 60 and not cut_at and not krc.link_in.pending():
+                cut_at.append(rec.plan_index)
                 krc.link_in.blackout(2.0, time.perf_counter())
 
         res = remote.stream(plan, on_cycle=cut)
@@ -708,8 +750,11 @@ def test_remote_holds_on_missed_measurements(model):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=8.0)
 
-        def cut(rec):
-            if rec.plan_index == 80:
+        cut_at = []
+
+        def cut(rec):  # at the first answer from sample 80 on (a late cycle may skip sample 80 itself)
+            if rec.plan_index >= 80 and not cut_at:
+                cut_at.append(rec.plan_index)
                 krc.link_out.blackout(15 * CYCLE, time.perf_counter() - 1e-4)
 
         res = remote.stream(plan, on_cycle=cut)
@@ -720,7 +765,7 @@ def test_remote_holds_on_missed_measurements(model):
         # never jumped, and it stands where the last command before the gap left it
         kr = krc.records()
         assert np.abs(np.diff(kr["setpoint"], axis=0)).max() <= np.max(model.velocity) * CYCLE
-        before = res.records[res.records["plan_index"] <= 80]
+        before = res.records[res.records["plan_index"] <= cut_at[0]]
         np.testing.assert_allclose(krc.setpoint, before["commanded"][-1], atol=1e-6)
 
 
@@ -729,8 +774,11 @@ def test_peer_not_responding(model):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=8.0)
 
-        def cut(rec):
-            if rec.plan_index == 60:
+        cut_at = []
+
+        def cut(rec):  # from sample 60 on, once (a late cycle may skip sample 60 itself)
+            if rec.plan_index >= 60 and not cut_at:
+                cut_at.append(rec.plan_index)
                 now = time.perf_counter()
                 krc.link_out.blackout(1.5, now)
                 krc.link_in.blackout(1.5, now)
@@ -758,25 +806,27 @@ def test_answer_delay(model, delay):
             assert krc.counts["answers"] <= 0.1 * krc.counts["sent"] and krc.counts["stale_answers"] > 0
 
 
+@retry_on_stall
 def test_jitter_and_spikes(model):
     with loopback(faults_in=LinkFaults(jitter_s=0.0012),
                   faults_out=LinkFaults(spike_probability=0.02, spike_s=3 * CYCLE)) as (remote, krc):
         sp = remote.connect().setpoint
         res = remote.stream(plan_from(model, sp, degrees=6.0))
-        assert res.status is StreamStatus.COMPLETED, res.reason
+        assert_completed(res)
         assert krc.link_out.counts["stalls"] > 0
         assert remote.counts["superseded"] + remote.counts["stale"] > 0 or res.records["gap"].max() > 0
         assert np.median(res.records["jitter"][-50:]) > 1e-4
         assert not krc.error
 
 
+@retry_on_stall
 def test_duplicates_and_reordering_are_ignored(model):
     with loopback(faults_out=LinkFaults(duplicate=0.3, reorder=0.2),
                   faults_in=LinkFaults(duplicate=0.3)) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=6.0)
         res = remote.stream(plan)
-        assert res.status is StreamStatus.COMPLETED, res.reason
+        assert_completed(res)
         assert remote.counts["duplicate"] > 0 and remote.counts["stale"] > 0
         assert krc.counts["duplicate_answers"] > 0
         r = res.records

@@ -8,12 +8,35 @@ root or CAP_SYS_NICE (``ulimit -r``); without it a warning is logged and the thr
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import logging
 import os
+import sys
 
 log = logging.getLogger(__name__)
 
-__all__ = ["restore_scheduling", "set_realtime"]
+__all__ = ["SWITCH_INTERVAL_S", "responsive_interpreter", "restore_scheduling", "set_realtime"]
+
+#: Interpreter switch interval during a run [s]: another thread must not keep an FRI loop from the GIL
+#: for Python's default 5 ms (a 1 ms cycle would miss answers).
+SWITCH_INTERVAL_S = 1e-4
+
+
+@contextlib.contextmanager
+def responsive_interpreter(switch_interval_s: float = SWITCH_INTERVAL_S):
+    """A short GIL switch interval and a collected, frozen heap for the block: a full collection of a large
+    heap (a test session's, a planner's) stalls every thread for tens of milliseconds, which the KRC sees
+    as a run of missed answers."""
+    previous = sys.getswitchinterval()
+    gc.collect()
+    gc.freeze()
+    sys.setswitchinterval(switch_interval_s)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(previous)
+        gc.unfreeze()
 
 
 def set_realtime(priority: int | None, what: str) -> tuple[int, int] | None:
