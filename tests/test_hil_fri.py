@@ -358,6 +358,13 @@ def test_faults_blackout_and_validation():
     inj.process(b"x", 1.005)
     inj.process(b"y", 1.02)
     assert inj.due(2.0) == [b"y"]
+    # counted in datagrams, however far apart they are sent
+    inj.drop_next(3)
+    for k, t in enumerate((3.0, 3.5, 10.0, 10.001, 10.002)):
+        inj.process(bytes([k]), t)
+    assert inj.due(11.0) == [bytes([3]), bytes([4])] and inj.counts["blackout"] == 4
+    with pytest.raises(InvalidInputError):
+        inj.drop_next(-1)
     with pytest.raises(ConfigError):
         LinkFaults(loss=1.5)
     with pytest.raises(ConfigError):
@@ -755,7 +762,7 @@ def test_remote_holds_on_missed_measurements(model):
         def cut(rec):  # at the first answer from sample 80 on (a late cycle may skip sample 80 itself)
             if rec.plan_index >= 80 and not cut_at:
                 cut_at.append(rec.plan_index)
-                krc.link_out.blackout(15 * CYCLE, time.perf_counter() - 1e-4)
+                krc.link_out.drop_next(15)  # counted in packets: a stalled KRC thread sends them later
 
         res = remote.stream(plan, on_cycle=cut)
         assert res.status is StreamStatus.SAFETY_HOLD, res.reason

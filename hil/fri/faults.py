@@ -63,7 +63,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from electrograsp.errors import ConfigError
+from electrograsp.errors import ConfigError, InvalidInputError
 
 __all__ = ["DelayLine", "FaultInjector", "LinkFaults"]
 
@@ -153,12 +153,20 @@ class FaultInjector:
         self._last_due = -math.inf
         self._t0: float | None = None
         self._blackout_until = -math.inf
+        self._drop_next = 0  # datagrams still to drop (drop_next)
         self.counts = {"sent": 0, "delivered": 0, "lost": 0, "blackout": 0, "duplicated": 0, "reordered": 0,
                        "delayed": 0, "stalls": 0}
 
     def blackout(self, duration_s: float, now: float) -> None:
         """Drop everything sent from ``now`` for ``duration_s`` seconds."""
         self._blackout_until = max(self._blackout_until, now + float(duration_s))
+
+    def drop_next(self, count: int) -> None:
+        """Drop the next ``count`` datagrams sent, whenever they are sent (a blackout counted in packets: the
+        same gap whatever the sender's timing)."""
+        if int(count) < 0:
+            raise InvalidInputError(f"drop_next needs a count of datagrams >= 0, got {count!r}")
+        self._drop_next += int(count)
 
     def _in_blackout(self, now: float) -> bool:
         if now < self._blackout_until:
@@ -172,7 +180,8 @@ class FaultInjector:
         if self._t0 is None:
             self._t0 = now
         self.counts["sent"] += 1
-        if self._in_blackout(now):
+        if self._drop_next > 0 or self._in_blackout(now):
+            self._drop_next = max(0, self._drop_next - 1)
             self.counts["blackout"] += 1
             return
         if self._perfect or now - self._t0 < f.after_s:
