@@ -228,9 +228,9 @@ def arm_plan(lwr4_sdh):
     return np.vstack([q_above[None], _smoothstep(q_above, q_grasp, 601), _smoothstep(q_grasp, q_closed, 401)])
 
 
-def _run_arm(model, plan, obstacles=()):
+def _run_arm(model, plan, obstacles=(), params=FAST):
     return verify_grasp(model, plan, 0.001, _cylinder(), _translation(*ARM_OBJECT_XY), np.eye(4),
-                        obstacles=obstacles, params=FAST)
+                        obstacles=obstacles, params=params)
 
 
 def test_the_arm_grasps_and_lifts(lwr4_sdh, arm_plan):
@@ -256,6 +256,12 @@ def test_a_plan_through_an_obstacle_is_reported(lwr4_sdh, arm_plan):
     assert col.min_distance < 0 and col.max_force > FAST.obstacle_force
     assert 0 < col.first_time <= (len(arm_plan) - 1) * 0.001
     assert "collision during the approach with slab" in res.reason
+    # stopping there: the same collision, the grasp failed, and closing, lift and shake were never simulated
+    stop = _run_arm(lwr4_sdh, arm_plan, obstacles=[slab],
+                    params=dataclasses.replace(FAST, stop_on_collision=True))
+    assert not stop.success and "stopped there" in stop.reason
+    assert stop.collision.to_dict() == col.to_dict()
+    assert stop.steps < res.steps and np.isnan(stop.displacement) and stop.closing_joints == ()
 
 
 # ------------------------------------------------------------------------------------------ joints

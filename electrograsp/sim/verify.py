@@ -47,7 +47,8 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    less than ``max_rotation_deg`` relative to the palm from the end of closing to the end, at least
    ``min_contact_links`` distinct robot links still touch it (a grasp that holds a body against
    gravity needs opposing contacts, so one link is never enough), it no longer touches the table, and
-   (if ``fail_on_collision``) the approach did not collide.
+   (if ``fail_on_collision``) the approach did not collide. With ``stop_on_collision`` a run whose approach
+   collided ends there (a batch need not simulate a grasp that has already failed).
 
 Closing joints: the hand joints (``hand_joints``; by default the actuated joints that move links of the
 hand, the subtree of its mount) except those that move the grasp-centre link itself (a wrist, such as
@@ -171,6 +172,8 @@ class VerifyParams:
     approach_object_shift: float = 0.01  # [m] the object pushed this far during the approach is a collision
     approach_object_turn_deg: float = 10.0  # [deg] the object turned this much during the approach is a collision
     fail_on_collision: bool = True  # a collision during the approach fails the grasp
+    stop_on_collision: bool = False  # end the run there when it does (batch runs: the grasp has failed either way;
+    #   closing, lift and shake are not simulated and their numbers are NaN)
     render: bool = False  # write PNG frames to out_dir/frames
     video: bool = False  # write out_dir/video.mp4
     fps: float = 24.0  # [1/s] rendered frames per simulated second (rounded to whole steps)
@@ -620,6 +623,11 @@ def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh
     return result
 
 
+def _collision_reason(collision: CollisionReport) -> str:
+    return (f"collision during the approach with {', '.join(collision.hits)}"
+            + (f" (links {', '.join(collision.links)})" if collision.links else ""))
+
+
 def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, hand: tuple[int, ...],
          arm: np.ndarray, direction: np.ndarray) -> VerifyResult:
     c, p, model, dt = sim.c, sim.p, sim.model, sim.p.timestep
@@ -694,6 +702,17 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         hit_links |= obj_links
     collision = CollisionReport(bool(hits), tuple(sorted(hits)), tuple(sorted(hit_links)), min_dist, min_link,
                                 max_force, first, obj_force, shift, turn, start_pen)
+    err_final = float(np.abs(q_end - qf).max())
+    if collision.collided and p.fail_on_collision and p.stop_on_collision:
+        nan = math.nan
+        return VerifyResult(
+            success=False, reason=_collision_reason(collision) + "; the run stopped there (stop_on_collision)",
+            displacement=nan, rotation_deg=nan, contacts_kept=False, contacts=(), contact_links=(), epsilon=nan,
+            mu=min(p.object_friction * p.finger_friction, 10.0), on_table=True, object_lift=nan, collision=collision,
+            tracking_error_max=err_max, tracking_error_rms=math.sqrt(err_sq / (n_app * n)),
+            tracking_error_final=err_final, tracking_error_joint=model.actuated[err_joint], closing_joints=(),
+            closing_time=0.0, closing_stalled=False, lift_ik_error=nan, object_collision=sim.object_collision,
+            steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0)
 
     # 4. close
     closing = np.flatnonzero(direction != 0)
@@ -775,9 +794,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     if ik_err > LIFT_IK_TOL:
         reasons.append(f"the arm cannot lift the palm as asked (IK residual {ik_err * 1000:.1f} mm)")
     if collision.collided and p.fail_on_collision:
-        reasons.append(f"collision during the approach with {', '.join(collision.hits)}"
-                       + (f" (links {', '.join(collision.links)})" if collision.links else ""))
-    err_final = float(np.abs(q_end - qf).max())
+        reasons.append(_collision_reason(collision))
     return VerifyResult(
         success=not reasons, reason="; ".join(reasons) or "ok", displacement=disp, rotation_deg=rot,
         contacts_kept=kept, contacts=contacts, contact_links=links, epsilon=eps, mu=mu, on_table=on_table,

@@ -5,7 +5,8 @@
   :mod:`.plan` the transfer itself (base placement, AICO, ruckig); :mod:`.baselines` joint-to-joint and
   fingertip-position mappings (the paper's section II-B), the latter also the naive initialisation;
   :mod:`.approach` how a planned grasp is executed (pre-shape, collision-free reach to a pre-grasp, straight
-  approach along the palm normal, closing to just short of the object).
+  approach along the palm normal, closing to just short of the object); :mod:`.grasp_pose` the grasp posture
+  solved on its own (bounded least squares over the last slice's tasks), which AICO's motion is blended into.
 
 The core takes a :class:`Demonstration` (times, human joints, object pose); ``capture.session`` sessions
 convert to one with ``capture.session.Session.demonstration()``.
@@ -15,6 +16,7 @@ from .approach import ApproachParams, Execution, execute_grasp
 from .baselines import JOINT_MAPS, closing_direction, fingertip_mapping, joint_mapping
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample, standing_frame
+from .grasp_pose import GraspPose, GraspPoseParams, solve_grasp_pose
 from .plan import (
     Demonstration,
     TransferPlan,
@@ -28,7 +30,8 @@ from .plan import (
 )
 from .profiles import PROFILES, TransferProfile, profile
 
-__all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "Demonstration", "Encoding", "Execution", "PointPair",
+__all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "Demonstration", "Encoding", "Execution", "GraspPose",
+           "GraspPoseParams", "PointPair",
            "TransferPlan", "TransferProfile", "arm_joints", "closing_direction", "encode", "encode_demonstration",
            "execute_grasp", "executed_trajectory", "fingertip_mapping", "joint_mapping", "load_plan", "place_base",
-           "plan_transfer", "point_pairs", "profile", "resample", "rigid_links", "standing_frame"]
+           "plan_transfer", "point_pairs", "profile", "resample", "rigid_links", "solve_grasp_pose", "standing_frame"]

@@ -46,10 +46,11 @@ class ApproachParams:
     """Numbers of the staged execution (see the module docstring)."""
 
     clearance: float = 0.012  # [m] every finger link at least this far from the object in the pre-shape
-    contact_gap: float = 0.005  # [m] the executed closing stops this far short of the object
+    contact_gap: float = 0.010  # [m] the executed closing stops this far short of the object
     retreat: float = 0.08  # [m] the pre-grasp's palm backs off this far along its normal
     open_span: float = 1.2  # [rad] largest opening of a closing joint searched (within its limits)
     open_samples: int = 25  # openings searched, evenly in [0, open_span]
+    scene_clearance: float = 0.008  # [m] the pre-shaped fingers stay this far off the table and obstacles
     table_margin: float = 0.03  # [m] the pre-grasp's grasp centre stays this far above the table top
     shift_by: float = 0.5  # the reach is the plan shifted by the retreat in full from this fraction on
     preshape_by: float = 0.4  # the hand reaches its pre-shape by this fraction of the reach, then holds it
@@ -63,7 +64,7 @@ class ApproachParams:
     close_knots: int = 3  # knots of the closing
 
     def __post_init__(self) -> None:
-        for name in ("clearance", "retreat", "open_span", "table_margin"):
+        for name in ("clearance", "retreat", "open_span", "table_margin", "scene_clearance"):
             if not getattr(self, name) > 0:
                 raise InvalidInputError(f"ApproachParams.{name} must be > 0, got {getattr(self, name)!r}")
         if not 0 <= self.contact_gap < self.clearance:
@@ -114,22 +115,46 @@ def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tu
     return out
 
 
-def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacle, p: ApproachParams):
-    """(q_open, q_contact, clearance): per finger the smallest opening clearing ``p.clearance``, and the
-    largest clearing only ``p.contact_gap`` (at most the planned grasp)."""
+def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacle, scene: list[Obstacle],
+               p: ApproachParams):
+    """(q_open, q_contact, clearance): per finger the least opening (searched on a grid: its first closing joint
+    by one amount, the rest of its chain by another, since a finger beside the table may clear the object by
+    opening its distal joints but not its proximal one) clearing the object by ``p.clearance`` with its links
+    ``p.scene_clearance`` off the table and obstacles; if none does both, the one farthest from the object
+    among those clear of the scene, else the one farthest from the scene. ``q_contact``: the largest opening
+    along the same path clearing the object only by ``p.contact_gap`` (at most the planned grasp)."""
     alphas = np.linspace(0.0, p.open_span, p.open_samples)
-    span = alphas[:, None] * -closing[None, :]
-    qs = np.clip(q_grasp[None, :] + span, model.lower, model.upper)
     q_open, q_contact = q_grasp.copy(), q_grasp.copy()
     worst = np.inf
     for joints, links in fingers:
-        d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=cm.prims_of(links)).distance.min(axis=1)
-        ok = np.flatnonzero(d >= p.clearance)
-        k_open = int(ok[0]) if len(ok) else len(alphas) - 1
-        touch = np.flatnonzero(d >= p.contact_gap)
-        k_touch = int(touch[0]) if len(touch) else k_open
+        prims = cm.prims_of(links)
+        first, rest = joints[:1], joints[1:]
+        grid = [(a, b) for a in alphas for b in (alphas if len(rest) else alphas[:1])]
+        qs = np.repeat(q_grasp[None, :], len(grid), axis=0)
+        for k, (a, b) in enumerate(grid):
+            qs[k, first] -= a * closing[first]
+            qs[k, rest] -= b * closing[rest]
+        qs = np.clip(qs, model.lower, model.upper)
+        d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims).distance.min(axis=1)
+        if scene:
+            free = cm.obstacle_distances_batch(qs, list(scene), gradient=False, prims=prims).distance.min(axis=1)
+        else:
+            free = np.full(len(qs), np.inf)
+        size = np.array([a + b for a, b in grid])
+        ok = (d >= p.clearance) & (free >= p.scene_clearance)
+        if ok.any():
+            k_open = int(np.argmin(np.where(ok, size, np.inf)))
+        elif (free >= p.scene_clearance).any():
+            k_open = int(np.argmax(np.where(free >= p.scene_clearance, d, -np.inf)))
+        else:
+            k_open = int(np.argmax(free))
+        # closing back along the straight path from the pre-shape to the grasp, to contact_gap short
+        path = q_grasp[None, :] + np.linspace(1.0, 0.0, p.open_samples)[:, None] * (qs[k_open] - q_grasp)[None, :]
+        dp = cm.obstacle_distances_batch(path, [obj], gradient=False, prims=prims).distance.min(axis=1)
+        far = np.flatnonzero(dp >= p.contact_gap)
+        k_touch = int(far[-1]) if len(far) and far[0] == 0 else 0
         q_open[joints] = qs[k_open, joints]
-        q_contact[joints] = qs[min(k_touch, k_open), joints]
+        q_contact[joints] = path[k_touch, joints]
         worst = min(worst, float(d[k_open]))
     return q_open, q_contact, worst
 
@@ -170,7 +195,7 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     closing = closing_direction(model)
     q_grasp = np.clip(q_plan[-1], model.lower, model.upper)
     fingers = _fingers(model, kin, closing)
-    q_open, q_contact, clear = _open_hand(model, cm, q_grasp, closing, fingers, obj, params)
+    q_open, q_contact, clear = _open_hand(model, cm, q_grasp, closing, fingers, obj, list(scene), params)
     # The approach line: the palm's normal at the grasp, the base-frame points mapped to the object frame.
     gc = model.config["grasp_center"]
     gl = model.link_index(gc["link"])

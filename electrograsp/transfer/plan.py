@@ -37,6 +37,14 @@ from .approach import ApproachParams, _smoothstep, execute_grasp
 from .baselines import fingertip_mapping
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
+from .grasp_pose import (
+    AttachedPotentialMap,
+    GraspPoseParams,
+    PenetrationMap,
+    blend_into,
+    link_samples,
+    solve_grasp_pose,
+)
 from .profiles import TransferProfile
 
 __all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration", "executed_trajectory", "load_plan",
@@ -302,7 +310,8 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                   *, object_mesh: trimesh.Trimesh | None = None, obstacles: list[trimesh.Trimesh] = (),
                   object_from_base: np.ndarray | None = None, human: Encoding | None = None,
                   smooth_plan: bool = True, target: str | None = None, world_from_object: np.ndarray | None = None,
-                  approach: ApproachParams = ApproachParams()) -> TransferPlan:  # noqa: B008 - frozen
+                  approach: ApproachParams = ApproachParams(),  # noqa: B008 - frozen
+                  grasp: GraspPoseParams = GraspPoseParams()) -> TransferPlan:  # noqa: B008 - frozen
     """Plan ``demo`` for ``robot`` in ``field_`` (a baked field of the target object, object frame).
 
     ``object_mesh`` the target object (for collision; default the field's mesh); ``obstacles`` meshes in the
@@ -311,7 +320,8 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     field, plan in the new one's: its positions moved into the new object's frame by :meth:`.Encoding.moved`
     and :func:`.encode.standing_frame`); ``world_from_object`` where the grasped object stands (default the
     demonstrated object's pose); ``target`` the grasped object's name for the record.
-    ``approach`` how the smoothed trajectory executes the planned grasp (:mod:`.approach`).
+    ``approach`` how the smoothed trajectory executes the planned grasp (:mod:`.approach`); ``grasp`` the solve
+    of the grasp posture that AICO's motion is blended into (:mod:`.grasp_pose`).
     """
     t0 = time.perf_counter()
     model = robots.load(robot) if isinstance(robot, str) else robot
@@ -372,14 +382,37 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         fc = ForceClosureMap(model, field_, robot_points, mu=profile.mu, kinematics=kin, base_pose=base)
         tasks.append(Task(fc, rho=profile.force_closure, target=np.array([profile.force_closure_target]),
                           final_only=True, name="force_closure"))
+    grasp_tasks = list(tasks)  # the grasp posture's: the same targets and hinges, the limits as bounds
+    if profile.collision > 0 and fingers and grasp.finger_collision > 0:
+        touch = CollisionMap(model, [obj_obstacle], safe_distance=grasp.finger_penetration,
+                             min_distance=0.5 * grasp.finger_penetration, links=fingers, collision=obj.cm)
+        grasp_tasks.append(Task(touch, rho=grasp.finger_collision, target=np.zeros(touch.dim), final_only=True,
+                                name="fingers_touch"))
+    if profile.collision > 0 and fingers and grasp.scene_clearance > 0:
+        room = CollisionMap(model, scene, safe_distance=grasp.scene_clearance, min_distance=0.5 * grasp.scene_clearance,
+                            links=fingers, collision=obj.cm)
+        grasp_tasks.append(Task(room, rho=profile.collision, target=np.zeros(room.dim), final_only=True,
+                                name="fingers_room"))
+    if profile.collision > 0 and fingers and grasp.penetration > 0:
+        links_, offsets_ = link_samples(obj.cm, fingers)
+        sink = PenetrationMap(AttachedPotentialMap(kin, field_, links_, offsets_, base))
+        grasp_tasks.append(Task(sink, rho=grasp.penetration, target=np.zeros(sink.dim), final_only=True,
+                                name="penetration"))
     tasks.append(Task(JointLimitMap(model), rho=profile.limits, target=np.zeros(model.dof), name="limits"))
     params = AicoParams(T=profile.T, max_iterations=profile.max_iterations)
     res = Aico(params, init[0], W=np.eye(model.dof) * profile.prior, tasks=tasks, init=init).solve()
     q = np.clip(res.q, model.lower, model.upper)
+    # AICO's last slice is held back by the smoothness prior: the grasp is solved on its own, from AICO's end
+    # and the naive one, and the motion blended into it (the executed reach is re-planned around it anyway).
+    pose = solve_grasp_pose(grasp_tasks, [q[-1], init[-1]], model.lower, model.upper, steps, grasp)
+    q = np.clip(blend_into(q, pose.q, grasp.blend_from), model.lower, model.upper)
     planned = encode(field_, model, q, human.t, object_from_base=base, points=robot_points)
     aico = {"cost_start": float(res.cost_history[0]), "cost": float(res.cost), "iterations": int(res.iterations),
             "stop_reason": res.stop_reason, "seconds": float(res.seconds),
-            "task_costs_final": {k: float(v[-1]) for k, v in res.task_costs.items()}}
+            "task_costs_final": {k: float(v[-1]) for k, v in res.task_costs.items()},
+            "grasp_pose": {"cost": pose.cost, "start": ("aico", "naive")[pose.start],
+                           "start_costs": list(pose.start_costs), "task_costs": pose.task_costs,
+                           "seconds": pose.seconds}}
     st = sq = None
     if smooth_plan:
         traj, ex = executed_trajectory(model, q, mesh, base, table, obstacles, approach)

@@ -1,0 +1,213 @@
+"""The grasp posture on its own: the last slice's tasks as a bounded least squares over q, from several starts.
+
+AICO plans the whole motion, and its last slice is tied to the one before by the smoothness prior: from
+a naive start that penetrates the object, the collision terms push the hand out and the prior keeps it
+from travelling back round to where the targets are, so the grasp ends in a poor local minimum (the hand
+short of the object, the fingertips' (u, v) off by ~0.5 rad). The grasp itself is a small problem: the
+robot's n joints against the final slice's targets (potential and (u, v) of the fingertips, coverage,
+force closure) and hinges (collision, and the fingers kept from sinking into the object). It is solved
+here with a trust-region reflective least squares inside the joint limits (``scipy.optimize.least_squares``:
+bounds, analytic Jacobians from the task maps) from each start, and the best kept. The trajectory is then
+blended into that grasp (:func:`blend_into`) and the reach to it re-planned at execution
+(:mod:`.approach`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..planning import Task
+from ..planning.maps import PotentialMap
+from ..planning.task import TaskMap
+
+__all__ = ["AttachedPotentialMap", "GraspPose", "GraspPoseParams", "PenetrationMap", "blend_into", "link_samples",
+           "solve_grasp_pose"]
+
+#: Samples along a collision primitive's long axis, as fractions of its half length (and its centre).
+AXIS_SAMPLES = (-0.8, 0.0, 0.8)
+
+#: The conductor's potential [V]: the object's surface; inside, the baked interior potential exceeds it.
+SURFACE_POTENTIAL = 1.0
+
+#: The joint bounds of the least squares sit this far inside the model's limits [rad] (scipy needs the start
+#: strictly inside).
+BOUND_MARGIN = 1e-6
+
+
+@dataclass(frozen=True)
+class GraspPoseParams:
+    """Numbers of the grasp-posture solve."""
+
+    max_evaluations: int = 80  # residual evaluations per start (scipy's max_nfev)
+    tolerance: float = 1e-6  # ftol = xtol of the least squares
+    finger_penetration: float = 0.004  # [m] hinge distance of the finger links to the object at the grasp (touch,
+    #   do not sink in: the closing is the verification's or the hand's)
+    finger_collision: float = 0.0  # rho of that hinge (0: none: fcl reports a mesh penetration as -1 m, no depth)
+    scene_clearance: float = 0.03  # [m] hinge distance of the finger links to the table and obstacles at the grasp
+    #   (room to open them for the approach: a finger wedged against the table cannot, and knocks the object)
+    penetration: float = 1e6  # rho of the finger points' penetration [1/V^2] (PenetrationMap: ~3 V per m of depth)
+    blend_from: float = 0.5  # the trajectory blends into the solved grasp from this fraction of the motion on
+
+    def __post_init__(self) -> None:
+        if self.max_evaluations < 1 or not self.tolerance > 0 or not self.finger_penetration >= 0:
+            raise InvalidInputError("GraspPoseParams needs max_evaluations >= 1, tolerance > 0 and "
+                                    "finger_penetration >= 0")
+        if not 0 <= self.blend_from < 1:
+            raise InvalidInputError(f"GraspPoseParams.blend_from must be in [0, 1), got {self.blend_from!r}")
+
+
+@dataclass(frozen=True)
+class GraspPose:
+    """The solved posture ``q (n,)`` [rad], its cost (sum of rho |residual|^2 over the tasks' last slice), the
+    cost of each task there, which start it came from, every start's cost, and the solve's wall time."""
+
+    q: np.ndarray
+    cost: float
+    task_costs: dict
+    start: int
+    start_costs: tuple[float, ...]
+    seconds: float = 0.0  # [s] wall time of the solve
+
+
+class PenetrationMap(TaskMap):
+    """max(0, phi - 1) [V] at each chosen robot point: inside the object the baked potential is the interior
+    field (1 + depth / l)^3 (l = 1 m: ~3 V per metre of depth), so this grows smoothly with how deep a point
+    sinks in, where fcl only says that a link penetrates a mesh. Zero outside."""
+
+    name = "penetration"
+
+    def __init__(self, potential: PotentialMap) -> None:
+        self.potential = potential
+        self.dim = potential.dim
+
+    def evaluate(self, q):
+        phi, jac = self.potential.evaluate(q)
+        inside = phi > SURFACE_POTENTIAL
+        return np.where(inside, phi - SURFACE_POTENTIAL, 0.0), jac * inside[..., None]
+
+
+class AttachedPotentialMap(TaskMap):
+    """Potential [V] at points fixed to links (``links (m,)`` indices, ``offsets (m, 3)`` [m] in the link frames),
+    the robot's base at ``base_pose`` in the field's (object) frame."""
+
+    name = "attached_potential"
+
+    def __init__(self, kinematics, field, links, offsets, base_pose: np.ndarray) -> None:
+        self.kin, self.field = kinematics, field
+        self.links = np.asarray(links, dtype=int)
+        self.offsets = np.asarray(offsets, dtype=float).reshape(-1, 3)
+        self.base = np.asarray(base_pose, dtype=float)
+        self.dim = len(self.links)
+
+    def evaluate(self, q):
+        q = np.atleast_2d(q)
+        pos, jac = self.kin.attached(q, self.links, self.offsets)
+        rot, t = self.base[:3, :3], self.base[:3, 3]
+        pos, jac = pos @ rot.T + t, np.einsum("ab,kmbn->kman", rot, jac)
+        k, m = pos.shape[:2]
+        phi, e = self.field.potential_and_field(pos.reshape(-1, 3), exact_near=False)
+        return phi.reshape(k, m), np.einsum("kmx,kmxn->kmn", -e.reshape(k, m, 3), jac)
+
+
+def link_samples(collision, links) -> tuple[np.ndarray, np.ndarray]:
+    """(link indices (m,), offsets (m, 3) [m]): points along each collision primitive of ``links`` (names) -
+    its centre and AXIS_SAMPLES of the way to the ends of its long axis - where a segment sinks into an
+    object between the named interaction points."""
+    idx, offs = [], []
+    for k in collision.prims_of(links):
+        link, g = collision.prims[k]
+        if g.kind == "box":
+            axis = int(np.argmax(g.size))
+            half = 0.5 * g.size[axis]
+        elif g.kind in ("cylinder", "capsule"):
+            axis, half = 2, 0.5 * g.size[1]
+        else:
+            axis, half = 2, 0.0
+        for f in AXIS_SAMPLES if half > 0 else (0.0,):
+            local = np.zeros(3)
+            local[axis] = f * half
+            idx.append(link)
+            offs.append(g.origin[:3, :3] @ local + g.origin[:3, 3])
+    return np.array(idx, dtype=int), np.array(offs, dtype=float).reshape(-1, 3)
+
+
+def _final(tasks: list[Task], steps: int):
+    out = []
+    for task in tasks:
+        rho, y = task.schedule(steps)
+        if rho[-1] > 0:
+            out.append((task, float(rho[-1]), y[-1]))
+    return out
+
+
+def _residual(final, q: np.ndarray, jacobian: bool = True):
+    rs, js = [], []
+    for task, rho, y in final:
+        phi, jac = task.map.evaluate(q[None])
+        w = np.sqrt(rho)
+        rs.append(w * np.asarray(task.residual(phi, y[None]))[0])
+        if jacobian:
+            js.append(w * jac[0])
+    r = np.concatenate(rs)
+    return (r, np.vstack(js)) if jacobian else r
+
+
+def _costs(final, q: np.ndarray) -> dict:
+    out = {}
+    for task, rho, y in final:
+        phi, _ = task.map.evaluate(q[None])
+        out[task.label] = float(rho * np.sum(np.asarray(task.residual(phi, y[None])) ** 2))
+    return out
+
+
+def solve_grasp_pose(tasks: list[Task], starts: list[np.ndarray], lower: np.ndarray, upper: np.ndarray,
+                     steps: int, params: GraspPoseParams = GraspPoseParams()) -> GraspPose:  # noqa: B008 - frozen
+    """The posture minimising the tasks' last-slice cost (``steps`` = T + 1 slices of their schedules) within
+    ``[lower, upper]`` [rad], from each of ``starts`` ((n,) each); the best wins (a start already best stays)."""
+    from scipy.optimize import least_squares
+
+    t0 = time.perf_counter()
+    final = _final(tasks, steps)
+    if not final:
+        raise InvalidInputError("solve_grasp_pose needs at least one task weighted at the last slice")
+    if not starts:
+        raise InvalidInputError("solve_grasp_pose needs at least one start")
+    lo = np.asarray(lower, float) + BOUND_MARGIN
+    hi = np.asarray(upper, float) - BOUND_MARGIN
+    best_q, best_cost, best_start, costs = None, np.inf, -1, []
+    for k, q0 in enumerate(starts):
+        q0 = np.clip(np.asarray(q0, float), lo, hi)
+        if q0.shape != lo.shape or not np.isfinite(q0).all():
+            raise InvalidInputError(f"start {k} must be {lo.shape} finite joint values [rad], got shape {q0.shape}")
+        cache: dict = {}
+
+        def both(x, cache=cache):
+            key = x.tobytes()
+            if key not in cache:
+                cache.clear()
+                cache[key] = _residual(final, x)
+            return cache[key]
+
+        sol = least_squares(lambda x: both(x)[0], q0, jac=lambda x: both(x)[1], bounds=(lo, hi), method="trf",
+                            max_nfev=params.max_evaluations, ftol=params.tolerance, xtol=params.tolerance,
+                            x_scale="jac")
+        cost = float(np.sum(_residual(final, sol.x, jacobian=False) ** 2))
+        costs.append(cost)
+        if cost < best_cost:
+            best_q, best_cost, best_start = sol.x.copy(), cost, k
+    return GraspPose(best_q, best_cost, _costs(final, best_q), best_start, tuple(costs), time.perf_counter() - t0)
+
+
+def blend_into(q: np.ndarray, q_final: np.ndarray, blend_from: float) -> np.ndarray:
+    """The trajectory ``q (S, n)`` shifted smoothly (a quintic from ``blend_from`` of the way on, zero before)
+    so that it ends at ``q_final (n,)``."""
+    from .approach import _smoothstep
+
+    q = np.asarray(q, dtype=float)
+    s = np.linspace(0.0, 1.0, len(q))
+    w = _smoothstep((s - blend_from) / (1.0 - blend_from))[:, None]
+    return q + w * (np.asarray(q_final, float) - q[-1])[None, :]

@@ -1,0 +1,138 @@
+"""The grasp-posture solve: bounded least squares against closed-form optima, the best of several starts, the
+penetration map against the interior potential, and the blend into the solved grasp."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from electrograsp.errors import InvalidInputError
+from electrograsp.planning import Task
+from electrograsp.planning.task import LinearMap, PostureMap
+from electrograsp.transfer.grasp_pose import (
+    GraspPoseParams,
+    PenetrationMap,
+    blend_into,
+    solve_grasp_pose,
+)
+
+STEPS = 5  # T + 1 slices of the schedules
+TOL = 1e-6
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000))
+def test_linear_tasks_reach_the_weighted_least_squares_optimum(seed):
+    """Two linear tasks, rho_1 |A q - a|^2 + rho_2 |q - b|^2: the optimum solves the normal equations."""
+    rng = np.random.default_rng(seed)
+    n = 4
+    a_mat, a, b = rng.normal(size=(3, n)), rng.normal(size=3), rng.normal(size=n)
+    rho1, rho2 = 10.0 ** rng.uniform(-1, 2), 10.0 ** rng.uniform(-1, 2)
+    tasks = [Task(LinearMap(a_mat), rho=rho1, target=a, final_only=True),
+             Task(PostureMap(n), rho=rho2, target=b, final_only=True)]
+    exact = np.linalg.solve(rho1 * a_mat.T @ a_mat + rho2 * np.eye(n), rho1 * a_mat.T @ a + rho2 * b)
+    big = np.full(n, 100.0)
+    pose = solve_grasp_pose(tasks, [np.zeros(n)], -big, big, STEPS, GraspPoseParams(tolerance=1e-12))
+    np.testing.assert_allclose(pose.q, exact, atol=1e-6)
+    expected = rho1 * np.sum((a_mat @ exact - a) ** 2) + rho2 * np.sum((exact - b) ** 2)
+    assert pose.cost == pytest.approx(expected, rel=1e-6, abs=1e-9)
+
+
+def test_bounds_hold_and_a_separable_target_beyond_them_ends_on_the_bound():
+    n = 3
+    lo, hi = np.array([-1.0, -1.0, 0.0]), np.array([1.0, 0.5, 2.0])
+    target = np.array([3.0, 0.2, -4.0])  # beyond, inside, beyond
+    pose = solve_grasp_pose([Task(PostureMap(n), rho=1.0, target=target)], [np.zeros(n)], lo, hi, STEPS)
+    np.testing.assert_allclose(pose.q, [1.0, 0.2, 0.0], atol=1e-5)
+    assert (pose.q >= lo).all() and (pose.q <= hi).all()
+
+
+class _DoubleWell:
+    """phi(q) = q^2 - 1 for one joint: minima at q = +-1; a tilt task makes +1 the better one."""
+
+    dim = 1
+
+    def evaluate(self, q):
+        q = np.atleast_2d(q)
+        return q**2 - 1.0, (2.0 * q)[:, :, None]
+
+
+def test_the_best_start_wins():
+    tasks = [Task(_DoubleWell(), rho=1.0, target=np.zeros(1)),
+             Task(PostureMap(1), rho=0.01, target=np.array([2.0]))]
+    pose = solve_grasp_pose(tasks, [np.array([-0.8]), np.array([0.8])], np.array([-3.0]), np.array([3.0]), STEPS)
+    assert pose.start == 1 and pose.q[0] > 0.9
+    assert pose.start_costs[0] > pose.start_costs[1]
+    assert set(pose.task_costs) == {"_DoubleWell", "posture"}
+
+
+def test_only_tasks_weighted_at_the_last_slice_count():
+    early = np.ones(STEPS)
+    early[-1] = 0.0
+    tasks = [Task(PostureMap(2), rho=early, target=np.array([5.0, 5.0]), name="early"),
+             Task(PostureMap(2), rho=1.0, target=np.array([0.3, -0.2]), final_only=True, name="late")]
+    pose = solve_grasp_pose(tasks, [np.zeros(2)], -np.ones(2) * 9, np.ones(2) * 9, STEPS)
+    np.testing.assert_allclose(pose.q, [0.3, -0.2], atol=1e-6)
+    assert list(pose.task_costs) == ["late"]
+
+
+def test_bad_input_is_refused():
+    task = Task(PostureMap(2), rho=1.0, target=np.zeros(2))
+    with pytest.raises(InvalidInputError, match="start"):
+        solve_grasp_pose([task], [], -np.ones(2), np.ones(2), STEPS)
+    with pytest.raises(InvalidInputError, match="last slice"):
+        solve_grasp_pose([Task(PostureMap(2), rho=0.0, target=np.zeros(2))], [np.zeros(2)], -np.ones(2),
+                         np.ones(2), STEPS)
+    with pytest.raises(InvalidInputError, match="finite"):
+        solve_grasp_pose([task], [np.array([np.nan, 0.0])], -np.ones(2), np.ones(2), STEPS)
+    with pytest.raises(InvalidInputError):
+        GraspPoseParams(blend_from=1.0)
+
+
+class _PointsInField:
+    """A duck-typed potential map: the joints are the coordinates of points (3 per point) in a baked field."""
+
+    def __init__(self, field, m):
+        self.field, self.dim = field, m
+
+    def evaluate(self, q):
+        q = np.atleast_2d(q)
+        k = len(q)
+        phi, e = self.field.potential_and_field(q.reshape(-1, 3), exact_near=False)
+        jac = np.zeros((k, self.dim, 3 * self.dim))
+        g = -e.reshape(k, self.dim, 3)
+        for p in range(self.dim):
+            jac[:, p, 3 * p:3 * p + 3] = g[:, p]
+        return phi.reshape(k, self.dim), jac
+
+
+def test_penetration_grows_with_depth_as_the_interior_potential_and_is_zero_outside(baked_sphere, sphere_radius):
+    """Inside the sphere the baked potential is (1 + depth / 1 m)^3: the map is that minus 1 (~3 V/m x depth)."""
+    depths = np.array([0.004, 0.01, 0.02])
+    inside = np.stack([[sphere_radius - d, 0.0, 0.0] for d in depths])
+    outside = np.array([[0.0, 0.0, 1.3 * sphere_radius]])
+    pts = np.vstack([inside, outside])
+    pen = PenetrationMap(_PointsInField(baked_sphere, len(pts)))
+    phi, jac = pen.evaluate(pts.reshape(1, -1))
+    np.testing.assert_allclose(phi[0, :3], (1.0 + depths) ** 3 - 1.0, rtol=0.15)
+    assert phi[0, 3] == 0.0 and not jac[0, 3].any()
+    # the Jacobian is the potential's gradient where the point is inside: finite differences
+    h = 1e-5
+    x = pts.reshape(-1)
+    for i in range(3):  # the first point's coordinates
+        e = np.zeros_like(x)
+        e[i] = h
+        fd = (pen.evaluate((x + e)[None])[0][0, 0] - pen.evaluate((x - e)[None])[0][0, 0]) / (2 * h)
+        assert fd == pytest.approx(jac[0, 0, i], rel=0.05, abs=0.05)
+
+
+def test_blend_ends_at_the_grasp_and_leaves_the_start_alone():
+    q = np.linspace(0.0, 1.0, 21)[:, None] * np.array([[1.0, -2.0]])
+    goal = np.array([1.5, -1.0])
+    out = blend_into(q, goal, 0.5)
+    np.testing.assert_allclose(out[-1], goal, atol=TOL)
+    np.testing.assert_allclose(out[:11], q[:11], atol=TOL)  # untouched before half way
+    step = np.abs(np.diff(out, axis=0)).max()
+    assert step <= np.abs(np.diff(q, axis=0)).max() + 2 * np.abs(goal - q[-1]).max() / 10 * 1.875
