@@ -58,6 +58,7 @@ def test_quality_sign_agrees_with_epsilon_and_the_jacobian_with_a_coarser_differ
         eps = epsilon(s[k], n[k], MU)
         assert np.sign(phi[k, 0]) == np.sign(eps) or abs(eps) < 1e-3
         assert (phi[k, 0] > 0) <= force_closure(s[k], n[k], MU)
+    np.testing.assert_allclose(fm.value(qs), phi, rtol=1e-12, atol=1e-15)  # the Jacobian-free value agrees
     # An independent difference (step 10x larger, straight through contacts and the measure).
     h = 1e-3
     q = qs[0]

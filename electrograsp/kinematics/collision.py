@@ -13,6 +13,9 @@ primitive (computed analytically), never by position in the result.
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import fcl
@@ -71,6 +74,9 @@ BROAD_EDGE = 0.004
 #: mesh's bounding box [m].
 BROAD_SPACING = 0.005
 BROAD_MARGIN = 0.01
+#: Broad phases kept per process, by mesh content (building one costs ~1 s; a batch of trials builds the
+#: same object's and table's over and over).
+BROAD_CACHE_SIZE = 8
 
 
 @dataclass(frozen=True)
@@ -105,7 +111,28 @@ class MeshBroadPhase:
         return np.where(sure_out, lb, -np.inf)
 
 
+_broad_cache: OrderedDict[bytes, MeshBroadPhase] = OrderedDict()
+_broad_lock = threading.Lock()
+
+
 def _mesh_broad_phase(mesh: trimesh.Trimesh) -> MeshBroadPhase:
+    """The broad phase of ``mesh`` (in its own frame, so it does not depend on the obstacle's pose), cached by
+    the mesh's vertices and faces (read-only once built)."""
+    key = hashlib.sha1(np.ascontiguousarray(mesh.vertices, dtype=float).tobytes()
+                       + np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes()).digest()
+    with _broad_lock:
+        if key in _broad_cache:
+            _broad_cache.move_to_end(key)
+            return _broad_cache[key]
+    broad = _build_broad_phase(mesh)
+    with _broad_lock:
+        _broad_cache[key] = broad
+        while len(_broad_cache) > BROAD_CACHE_SIZE:
+            _broad_cache.popitem(last=False)
+    return broad
+
+
+def _build_broad_phase(mesh: trimesh.Trimesh) -> MeshBroadPhase:
     from scipy.spatial import cKDTree
 
     from ..electrostatics import _grid

@@ -6,10 +6,11 @@ area-weighted vertex normals interpolated barycentrically at s_i, so n_i is cont
 The map is the smoothed Q-distance of :func:`electrograsp.grasp.smooth_quality` at these contacts
 (m = 1; positive only if force closure), with friction ``mu`` and a linearised cone of ``edges``.
 
-Its Jacobian is by central differences in q, as in the paper (the projection is a look-up, the quality
-an optimisation): for K configurations all 2 n K perturbed configurations go through the kinematics and
-the projection in one batch; only the quality is evaluated one configuration at a time. A final-step
-task (the usual use) costs 2 n + 1 quality evaluations per sweep.
+Its Jacobian is by central differences, as in the paper (the projection is a look-up, the quality an
+optimisation), but in the interaction points' positions rather than in q: a contact moves only with its
+own point, so the 3 P coordinates are perturbed one at a time (6 P projections, in one batch) and chained
+with the points' analytic Jacobians. A final-step task costs 6 P + 1 quality evaluations per sweep
+(19 for three fingertips) instead of 2 n + 1 (29 for the LWR4 + SDH, 63 with the Shadow hand).
 """
 
 from __future__ import annotations
@@ -24,9 +25,10 @@ from .task import TaskMap
 
 __all__ = ["ForceClosureMap", "surface_contacts"]
 
-#: Central-difference step in the joints [rad]: above the projection's look-up noise, below the scale
-#: on which the contacts move across the surface's curvature.
-FD_STEP = 1e-4
+#: Central-difference step of the interaction points [m]: above the projection's look-up noise, below the
+#: scale on which the contacts move across the surface's curvature (what a 1e-4 rad joint step moves a
+#: point at a 0.5 m lever).
+POINT_FD_STEP = 5e-5
 #: Default temperature of the smooth quality for planning: smoother than the measure's default (which
 #: targets the sign), so the cost landscape has useful slopes far from the optimum.
 PLANNING_TEMPERATURE = 1e-3
@@ -70,11 +72,11 @@ class ForceClosureMap(TaskMap):
 
     def __init__(self, model: RobotModel, field, points, *, mu: float = 0.5, edges: int = 8,
                  temperature: float = PLANNING_TEMPERATURE, kinematics: Kinematics | None = None,
-                 base_pose: np.ndarray | None = None, step: float = FD_STEP) -> None:
+                 base_pose: np.ndarray | None = None, point_step: float = POINT_FD_STEP) -> None:
         if len(points) < 2:
             raise InvalidInputError(f"force closure needs at least 2 contact points, got {len(points)}")
-        if not (mu > 0 and edges >= 3 and temperature > 0 and step > 0):
-            raise InvalidInputError("ForceClosureMap needs mu > 0, edges >= 3, temperature > 0 and step > 0")
+        if not (mu > 0 and edges >= 3 and temperature > 0 and point_step > 0):
+            raise InvalidInputError("ForceClosureMap needs mu > 0, edges >= 3, temperature > 0 and point_step > 0")
         self.model = model
         self.field = field
         self.kin = kinematics or Kinematics(model)
@@ -82,7 +84,8 @@ class ForceClosureMap(TaskMap):
         self.links = self.kin.point_links[idx]
         self.offsets = self.kin.point_offsets[idx]
         self.base = np.eye(4) if base_pose is None else np.asarray(base_pose, dtype=float)
-        self.mu, self.edges, self.temperature, self.step = float(mu), int(edges), float(temperature), float(step)
+        self.mu, self.edges, self.temperature = float(mu), int(edges), float(temperature)
+        self.point_step = float(point_step)
 
     def contacts(self, q) -> tuple[np.ndarray, np.ndarray]:
         """Contacts (K, P, 3) [m] and inward normals (K, P, 3) at configurations ``q (K, n)``."""
@@ -96,19 +99,40 @@ class ForceClosureMap(TaskMap):
     def _quality(self, s: np.ndarray, n: np.ndarray) -> float:
         return smooth_quality(s, n, self.mu, self.edges, temperature=self.temperature)
 
+    def value(self, q) -> np.ndarray:
+        """Quality (K, 1) alone (one quality evaluation per configuration; no Jacobian)."""
+        s, n = self.contacts(q)
+        return np.array([[self._quality(s[i], n[i])] for i in range(len(s))])
+
     def evaluate(self, q):
+        """Quality (K, 1) and its Jacobian (K, 1, n): central differences of the quality in the interaction
+        points' positions (3 P of them: a contact moves only with its own point), chained with the points'
+        analytic Jacobians; 6 P + 1 quality evaluations per configuration, whatever the robot's n."""
         q = np.atleast_2d(q)
         k, dof = q.shape
-        h = self.step
-        pert = np.concatenate([q[:, None, :] + h * np.eye(dof), q[:, None, :] - h * np.eye(dof), q[:, None, :]],
-                              axis=1)  # (K, 2n + 1, n)
-        s, n = self.contacts(pert.reshape(-1, dof))
-        s = s.reshape(k, 2 * dof + 1, -1, 3)
-        n = n.reshape(k, 2 * dof + 1, -1, 3)
+        pos, jac = self.kin.attached(q, self.links, self.offsets)
+        rot = self.base[:3, :3]
+        pos = pos @ rot.T + self.base[:3, 3]
+        jac = np.einsum("ab,kpbn->kpan", rot, jac)  # (K, P, 3, n), object frame
+        p = pos.shape[1]
+        h = self.point_step
+        shifts = h * np.eye(3)
+        moved = np.concatenate([pos[:, :, None, :] + shifts, pos[:, :, None, :] - shifts], axis=2)  # (K, P, 6, 3)
+        s0, n0 = surface_contacts(self.field, pos.reshape(-1, 3))
+        s1, n1 = surface_contacts(self.field, moved.reshape(-1, 3))
+        s0, n0 = s0.reshape(k, p, 3), n0.reshape(k, p, 3)
+        s1, n1 = s1.reshape(k, p, 6, 3), n1.reshape(k, p, 6, 3)
         phi = np.empty((k, 1))
-        jac = np.empty((k, 1, dof))
+        out = np.empty((k, 1, dof))
         for i in range(k):
-            vals = np.array([self._quality(s[i, j], n[i, j]) for j in range(2 * dof + 1)])
-            phi[i, 0] = vals[-1]
-            jac[i, 0] = (vals[:dof] - vals[dof:2 * dof]) / (2.0 * h)
-        return phi, jac
+            phi[i, 0] = self._quality(s0[i], n0[i])
+            grad = np.empty((p, 3))
+            for a in range(p):
+                vals = []
+                for c in range(6):
+                    s, n = s0[i].copy(), n0[i].copy()
+                    s[a], n[a] = s1[i, a, c], n1[i, a, c]
+                    vals.append(self._quality(s, n))
+                grad[a] = (np.array(vals[:3]) - np.array(vals[3:])) / (2.0 * h)
+            out[i, 0] = np.einsum("pa,pan->n", grad, jac[i])
+        return phi, out

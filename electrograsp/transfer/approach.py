@@ -150,6 +150,7 @@ def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstac
             k_open = int(np.argmax(free))
         # closing back along the straight path from the pre-shape to the grasp, to contact_gap short
         path = q_grasp[None, :] + np.linspace(1.0, 0.0, p.open_samples)[:, None] * (qs[k_open] - q_grasp)[None, :]
+        path = np.clip(path, model.lower, model.upper)  # rounding must not step past a limit the ends sit on
         dp = cm.obstacle_distances_batch(path, [obj], gradient=False, prims=prims).distance.min(axis=1)
         far = np.flatnonzero(dp >= p.contact_gap)
         k_touch = int(far[-1]) if len(far) and far[0] == 0 else 0
@@ -232,5 +233,5 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     reach[:, hand] = q_plan[0, hand] + shape * (q_open[hand] - q_plan[0, hand])
     reach = _replan_reach(model, cm, reach, [obj, *scene], params)
     closing_knots = q_open + np.linspace(0.0, 1.0, params.close_knots)[1:, None] * (q_contact - q_open)
-    q = np.vstack([reach[:-1], line, closing_knots])
+    q = np.clip(np.vstack([reach[:-1], line, closing_knots]), model.lower, model.upper)
     return Execution(q, len(reach) - 1, len(reach) - 1 + len(line) - 1, q_open, q_grasp, -back, clear)

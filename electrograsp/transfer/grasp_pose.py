@@ -145,9 +145,15 @@ def _final(tasks: list[Task], steps: int):
 
 
 def _residual(final, q: np.ndarray, jacobian: bool = True):
+    """The weighted residual (and its Jacobian): without the Jacobian a map's ``value`` (if it has one: the
+    force-closure map's costs one quality evaluation instead of 6 P + 1) stands in for ``evaluate``."""
     rs, js = [], []
     for task, rho, y in final:
-        phi, jac = task.map.evaluate(q[None])
+        value = getattr(task.map, "value", None)
+        if jacobian or value is None:
+            phi, jac = task.map.evaluate(q[None])
+        else:
+            phi, jac = value(q[None]), None
         w = np.sqrt(rho)
         rs.append(w * np.asarray(task.residual(phi, y[None]))[0])
         if jacobian:
@@ -183,18 +189,10 @@ def solve_grasp_pose(tasks: list[Task], starts: list[np.ndarray], lower: np.ndar
         q0 = np.clip(np.asarray(q0, float), lo, hi)
         if q0.shape != lo.shape or not np.isfinite(q0).all():
             raise InvalidInputError(f"start {k} must be {lo.shape} finite joint values [rad], got shape {q0.shape}")
-        cache: dict = {}
-
-        def both(x, cache=cache):
-            key = x.tobytes()
-            if key not in cache:
-                cache.clear()
-                cache[key] = _residual(final, x)
-            return cache[key]
-
-        sol = least_squares(lambda x: both(x)[0], q0, jac=lambda x: both(x)[1], bounds=(lo, hi), method="trf",
-                            max_nfev=params.max_evaluations, ftol=params.tolerance, xtol=params.tolerance,
-                            x_scale="jac")
+        # scipy evaluates the residual at every trial point and the Jacobian only where a step was accepted
+        sol = least_squares(lambda x: _residual(final, x, jacobian=False), q0, jac=lambda x: _residual(final, x)[1],
+                            bounds=(lo, hi), method="trf", max_nfev=params.max_evaluations, ftol=params.tolerance,
+                            xtol=params.tolerance, x_scale="jac")
         cost = float(np.sum(_residual(final, sol.x, jacobian=False) ** 2))
         costs.append(cost)
         if cost < best_cost:
