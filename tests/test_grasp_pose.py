@@ -136,3 +136,20 @@ def test_blend_ends_at_the_grasp_and_leaves_the_start_alone():
     np.testing.assert_allclose(out[:11], q[:11], atol=TOL)  # untouched before half way
     step = np.abs(np.diff(out, axis=0)).max()
     assert step <= np.abs(np.diff(q, axis=0)).max() + 2 * np.abs(goal - q[-1]).max() / 10 * 1.875
+
+
+class _Costly(_DoubleWell):
+    """The double well, flagged costly: it is brought in only to polish what the cheap tasks found."""
+
+    costly = True
+
+
+def test_a_costly_task_polishes_the_cheap_tasks_solution():
+    """Cheap: rho |q - 0.9|^2; costly: the double well (minima at +-1). The cheap stage lands near 0.9 from
+    either side, the polish then settles in the well at +1 (the joint optimum, between 0.9 and 1)."""
+    tasks = [Task(_Costly(), rho=1.0, target=np.zeros(1)), Task(PostureMap(1), rho=0.1, target=np.array([0.9]))]
+    pose = solve_grasp_pose(tasks, [np.array([-0.9])], np.array([-3.0]), np.array([3.0]), STEPS,
+                            GraspPoseParams(polish_evaluations=30))
+    # d/dq [(q^2 - 1)^2 + 0.1 (q - 0.9)^2] = 0 near q = 1: 4 q (q^2 - 1) + 0.2 (q - 0.9) = 0
+    q = pose.q[0]
+    assert 0.9 < q < 1.0 and abs(4 * q * (q**2 - 1) + 0.2 * (q - 0.9)) < 1e-4

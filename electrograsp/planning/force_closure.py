@@ -69,6 +69,7 @@ class ForceClosureMap(TaskMap):
 
     name = "force_closure"
     dim = 1
+    costly = True  # ~19 smooth-quality solves per Jacobian: solvers may bring it in late (transfer.grasp_pose)
 
     def __init__(self, model: RobotModel, field, points, *, mu: float = 0.5, edges: int = 8,
                  temperature: float = PLANNING_TEMPERATURE, kinematics: Kinematics | None = None,

@@ -43,6 +43,8 @@ class GraspPoseParams:
     """Numbers of the grasp-posture solve."""
 
     max_evaluations: int = 80  # residual evaluations per start (scipy's max_nfev)
+    polish_evaluations: int = 12  # with a costly task (a map flagged ``costly``: force closure, ~0.15 s per
+    #   Jacobian): the solve runs without it first, then this many evaluations with every task
     tolerance: float = 1e-6  # ftol = xtol of the least squares
     finger_penetration: float = 0.004  # [m] hinge distance of the finger links to the object at the grasp (touch,
     #   do not sink in: the closing is the verification's or the hand's)
@@ -53,9 +55,10 @@ class GraspPoseParams:
     blend_from: float = 0.5  # the trajectory blends into the solved grasp from this fraction of the motion on
 
     def __post_init__(self) -> None:
-        if self.max_evaluations < 1 or not self.tolerance > 0 or not self.finger_penetration >= 0:
-            raise InvalidInputError("GraspPoseParams needs max_evaluations >= 1, tolerance > 0 and "
-                                    "finger_penetration >= 0")
+        counts = (self.max_evaluations, self.polish_evaluations)
+        if min(counts) < 1 or not self.tolerance > 0 or not self.finger_penetration >= 0:
+            raise InvalidInputError("GraspPoseParams needs max_evaluations >= 1, polish_evaluations >= 1, "
+                                    "tolerance > 0 and finger_penetration >= 0")
         if not 0 <= self.blend_from < 1:
             raise InvalidInputError(f"GraspPoseParams.blend_from must be in [0, 1), got {self.blend_from!r}")
 
@@ -170,12 +173,20 @@ def _costs(final, q: np.ndarray) -> dict:
     return out
 
 
+def _least_squares(final, x0, lo, hi, evaluations: int, tolerance: float) -> np.ndarray:
+    from scipy.optimize import least_squares
+
+    # scipy evaluates the residual at every trial point and the Jacobian only where a step was accepted
+    sol = least_squares(lambda x: _residual(final, x, jacobian=False), x0, jac=lambda x: _residual(final, x)[1],
+                        bounds=(lo, hi), method="trf", max_nfev=evaluations, ftol=tolerance, xtol=tolerance,
+                        x_scale="jac")
+    return np.clip(sol.x, lo, hi)
+
+
 def solve_grasp_pose(tasks: list[Task], starts: list[np.ndarray], lower: np.ndarray, upper: np.ndarray,
                      steps: int, params: GraspPoseParams = GraspPoseParams()) -> GraspPose:  # noqa: B008 - frozen
     """The posture minimising the tasks' last-slice cost (``steps`` = T + 1 slices of their schedules) within
     ``[lower, upper]`` [rad], from each of ``starts`` ((n,) each); the best wins (a start already best stays)."""
-    from scipy.optimize import least_squares
-
     t0 = time.perf_counter()
     final = _final(tasks, steps)
     if not final:
@@ -189,14 +200,17 @@ def solve_grasp_pose(tasks: list[Task], starts: list[np.ndarray], lower: np.ndar
         q0 = np.clip(np.asarray(q0, float), lo, hi)
         if q0.shape != lo.shape or not np.isfinite(q0).all():
             raise InvalidInputError(f"start {k} must be {lo.shape} finite joint values [rad], got shape {q0.shape}")
-        # scipy evaluates the residual at every trial point and the Jacobian only where a step was accepted
-        sol = least_squares(lambda x: _residual(final, x, jacobian=False), q0, jac=lambda x: _residual(final, x)[1],
-                            bounds=(lo, hi), method="trf", max_nfev=params.max_evaluations, ftol=params.tolerance,
-                            xtol=params.tolerance, x_scale="jac")
-        cost = float(np.sum(_residual(final, sol.x, jacobian=False) ** 2))
+        cheap = [f for f in final if not getattr(f[0].map, "costly", False)]
+        x = q0
+        if cheap and len(cheap) < len(final):  # the costly task only polishes what the others found
+            x = _least_squares(cheap, x, lo, hi, params.max_evaluations, params.tolerance)
+            x = _least_squares(final, x, lo, hi, params.polish_evaluations, params.tolerance)
+        else:
+            x = _least_squares(final, x, lo, hi, params.max_evaluations, params.tolerance)
+        cost = float(np.sum(_residual(final, x, jacobian=False) ** 2))
         costs.append(cost)
         if cost < best_cost:
-            best_q, best_cost, best_start = sol.x.copy(), cost, k
+            best_q, best_cost, best_start = x.copy(), cost, k
     return GraspPose(best_q, best_cost, _costs(final, best_q), best_start, tuple(costs), time.perf_counter() - t0)
 
 
