@@ -5,11 +5,11 @@ a naive start that penetrates the object, the collision terms push the hand out 
 from travelling back round to where the targets are, so the grasp ends in a poor local minimum (the hand
 short of the object, the fingertips' (u, v) off by ~0.5 rad). The grasp itself is a small problem: the
 robot's n joints against the final slice's targets (potential and (u, v) of the fingertips, coverage,
-force closure) and hinges (collision, and the fingers kept from sinking into the object). It is solved
-here with a trust-region reflective least squares inside the joint limits (``scipy.optimize.least_squares``:
-bounds, analytic Jacobians from the task maps) from each start, and the best kept. The trajectory is then
-blended into that grasp (:func:`blend_into`) and the reach to it re-planned at execution
-(:mod:`.approach`).
+force closure) and hinges (collision; the fingers kept from sinking into the object, :class:`PenetrationMap`,
+and off the table). It is solved here with a trust-region reflective least squares inside the joint
+limits (``scipy.optimize.least_squares``: bounds, analytic Jacobians from the task maps) from each start,
+and the best kept. The trajectory is then blended into that grasp (:func:`blend_into`) and the reach to
+it re-planned at execution (:mod:`.approach`).
 """
 
 from __future__ import annotations
@@ -46,9 +46,6 @@ class GraspPoseParams:
     polish_evaluations: int = 12  # with a costly task (a map flagged ``costly``: force closure, ~0.15 s per
     #   Jacobian): the solve runs without it first, then this many evaluations with every task
     tolerance: float = 1e-6  # ftol = xtol of the least squares
-    finger_penetration: float = 0.004  # [m] hinge distance of the finger links to the object at the grasp (touch,
-    #   do not sink in: the closing is the verification's or the hand's)
-    finger_collision: float = 0.0  # rho of that hinge (0: none: fcl reports a mesh penetration as -1 m, no depth)
     scene_clearance: float = 0.03  # [m] hinge distance of the finger links to the table and obstacles at the grasp
     #   (room to open them for the approach: a finger wedged against the table cannot, and knocks the object)
     penetration: float = 1e6  # rho of the finger points' penetration [1/V^2] (PenetrationMap: ~3 V per m of depth)
@@ -56,9 +53,9 @@ class GraspPoseParams:
 
     def __post_init__(self) -> None:
         counts = (self.max_evaluations, self.polish_evaluations)
-        if min(counts) < 1 or not self.tolerance > 0 or not self.finger_penetration >= 0:
+        if min(counts) < 1 or not self.tolerance > 0 or self.scene_clearance < 0 or self.penetration < 0:
             raise InvalidInputError("GraspPoseParams needs max_evaluations >= 1, polish_evaluations >= 1, "
-                                    "tolerance > 0 and finger_penetration >= 0")
+                                    "tolerance > 0, scene_clearance >= 0 and penetration >= 0")
         if not 0 <= self.blend_from < 1:
             raise InvalidInputError(f"GraspPoseParams.blend_from must be in [0, 1), got {self.blend_from!r}")
 
@@ -166,11 +163,7 @@ def _residual(final, q: np.ndarray, jacobian: bool = True):
 
 
 def _costs(final, q: np.ndarray) -> dict:
-    out = {}
-    for task, rho, y in final:
-        phi, _ = task.map.evaluate(q[None])
-        out[task.label] = float(rho * np.sum(np.asarray(task.residual(phi, y[None])) ** 2))
-    return out
+    return {f[0].label: float(np.sum(_residual([f], q, jacobian=False) ** 2)) for f in final}
 
 
 def _least_squares(final, x0, lo, hi, evaluations: int, tolerance: float) -> np.ndarray:

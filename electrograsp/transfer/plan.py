@@ -383,11 +383,6 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         tasks.append(Task(fc, rho=profile.force_closure, target=np.array([profile.force_closure_target]),
                           final_only=True, name="force_closure"))
     grasp_tasks = list(tasks)  # the grasp posture's: the same targets and hinges, the limits as bounds
-    if profile.collision > 0 and fingers and grasp.finger_collision > 0:
-        touch = CollisionMap(model, [obj_obstacle], safe_distance=grasp.finger_penetration,
-                             min_distance=0.5 * grasp.finger_penetration, links=fingers, collision=obj.cm)
-        grasp_tasks.append(Task(touch, rho=grasp.finger_collision, target=np.zeros(touch.dim), final_only=True,
-                                name="fingers_touch"))
     if profile.collision > 0 and fingers and grasp.scene_clearance > 0:
         room = CollisionMap(model, scene, safe_distance=grasp.scene_clearance, min_distance=0.5 * grasp.scene_clearance,
                             links=fingers, collision=obj.cm)
