@@ -128,3 +128,22 @@ def test_standing_frame_levels_the_bottoms_and_moved_round_trips():
     back = enc.moved(t).moved(np.linalg.inv(t))
     assert np.allclose(back.points, enc.points) and np.allclose(back.grasp_centre, enc.grasp_centre)
     assert np.array_equal(enc.moved(t).uvp, enc.uvp)  # the coordinates are the field's: unchanged
+
+
+def test_table_obstacle_is_the_table_box_with_a_depth_in_penetration():
+    """The table as an fcl box: the same distances as its mesh where the robot is clear of it, and a real
+    (negative, finite) depth where a link sinks in, where the mesh reports only -1 m."""
+    from electrograsp.transfer.plan import table_obstacle
+
+    model = robots.load("lwr4_sdh")
+    cm = CollisionModel(model, Kinematics(model))
+    q = model.home
+    for table_z, sinks in ((-0.05, False), (0.05, True)):  # below the base; 5 cm up into the base link
+        box = cm.obstacle_distances(q, [table_obstacle(table_z, np.eye(4))], gradient=False).distance
+        mesh = cm.obstacle_distances(q, [obstacle_from_mesh(table_box(table_z))], gradient=False).distance
+        if not sinks:  # (far from a mesh, the distance may be its broad phase's lower bound)
+            near = mesh < 0.2
+            assert near.sum() >= 2
+            np.testing.assert_allclose(box[near], mesh[near], atol=1e-5)
+        else:
+            assert box.min() < -0.01 and box.min() > -0.2 and mesh.min() == -1.0

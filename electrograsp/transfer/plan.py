@@ -28,7 +28,7 @@ from .. import robots
 from .._cache import atomic_write_bytes
 from ..errors import InvalidInputError
 from ..kinematics import Kinematics, obstacle_from_mesh
-from ..kinematics.collision import Obstacle
+from ..kinematics.collision import Obstacle, obstacle_box
 from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
@@ -48,7 +48,8 @@ from .grasp_pose import (
 from .profiles import TransferProfile
 
 __all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration", "executed_trajectory", "load_plan",
-           "place_base", "plan_transfer", "rigid_links", "smooth_trajectory", "table_box"]
+           "place_base", "plan_transfer", "rigid_links", "smooth_trajectory", "table_box",
+           "table_obstacle"]
 
 log = logging.getLogger(__name__)
 
@@ -174,6 +175,14 @@ def table_box(table_z: float) -> trimesh.Trimesh:
     return box
 
 
+def table_obstacle(table_z: float, base_from_object: np.ndarray) -> Obstacle:
+    """The table of :func:`table_box` as an fcl box in the robot's base frame: a convex primitive, so a link
+    sinking into it has a signed distance (depth and direction), where fcl gives a mesh's only as -1 m."""
+    pose = np.eye(4)
+    pose[2, 3] = table_z - TABLE_EXTENTS[2] / 2.0
+    return obstacle_box(TABLE_EXTENTS, np.asarray(base_from_object, float) @ pose)
+
+
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
                         table_z: float, obstacles: list[trimesh.Trimesh] = (),
                         params: ApproachParams = ApproachParams()):  # noqa: B008 - frozen
@@ -182,7 +191,7 @@ def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh,
     of ``mesh``; meshes in the object frame), within the robot's limits times SMOOTH_SPEED, sampled every
     SMOOTH_CYCLE; returns (trajectory, execution)."""
     inv = np.linalg.inv(object_from_base)
-    scene = [obstacle_from_mesh(m, inv) for m in (*obstacles, table_box(table_z))]
+    scene = [*(obstacle_from_mesh(m, inv) for m in obstacles), table_obstacle(table_z, inv)]
     ex = execute_grasp(model, q, obstacle_from_mesh(mesh, inv), base_pose=object_from_base, table_z=table_z,
                        scene=scene, params=params)
     return smooth(ex.q, Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE), ex
@@ -374,7 +383,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
-        scene = [local(m) for m in (*obstacles, table_box(table))]
+        scene = [*(local(m) for m in obstacles), table_obstacle(table, inv)]
         obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
                            min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
         tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
@@ -385,7 +394,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     grasp_tasks = list(tasks)  # the grasp posture's: the same targets and hinges, the limits as bounds
     if profile.collision > 0 and fingers and grasp.scene_clearance > 0:
         room = CollisionMap(model, scene, safe_distance=grasp.scene_clearance, min_distance=0.5 * grasp.scene_clearance,
-                            links=fingers, collision=obj.cm)
+                            collision=obj.cm)
         grasp_tasks.append(Task(room, rho=profile.collision, target=np.zeros(room.dim), final_only=True,
                                 name="fingers_room"))
     if profile.collision > 0 and fingers and grasp.penetration > 0:
