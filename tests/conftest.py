@@ -2,6 +2,10 @@
 
 Every object is charged with ``cache=False`` (or a session temporary folder for the bake), so no test
 reads or writes the user's cache, and no result of an earlier run can mask a regression.
+
+Hypothesis runs derandomized (profile "ci", the default; ``--hypothesis-profile=explore`` draws new examples):
+a fresh clone must give the same result every time, and a property test that a new random draw breaks is
+a finding to examine, not a coin toss of the CI.
 """
 
 from __future__ import annotations
@@ -10,9 +14,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from electrograsp.electrostatics import ChargedObject, charge
 from electrograsp.objects import cube, sphere, torus
+
+settings.register_profile("ci", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile("ci")
 
 #: Radius [m] of the charged test sphere (an icosphere, every vertex on the sphere).
 SPHERE_RADIUS = 0.05
