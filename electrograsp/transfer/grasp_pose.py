@@ -90,27 +90,21 @@ class PenetrationMap(TaskMap):
         return np.where(inside, phi - SURFACE_POTENTIAL, 0.0), jac * inside[..., None]
 
 
-class AttachedPotentialMap(TaskMap):
+class AttachedPotentialMap(PotentialMap):
     """Potential [V] at points fixed to links (``links (m,)`` indices, ``offsets (m, 3)`` [m] in the link frames),
-    the robot's base at ``base_pose`` in the field's (object) frame."""
+    the robot's base at ``base_pose`` in the field's (object) frame: :class:`PotentialMap` (its kinematics, frame
+    change and look-up) at arbitrary link points instead of the model's named interaction points."""
 
     name = "attached_potential"
 
     def __init__(self, kinematics, field, links, offsets, base_pose: np.ndarray) -> None:
-        self.kin, self.field = kinematics, field
+        super().__init__(kinematics.model, field, [], kinematics=kinematics, base_pose=base_pose)
         self.links = np.asarray(links, dtype=int)
         self.offsets = np.asarray(offsets, dtype=float).reshape(-1, 3)
-        self.base = np.asarray(base_pose, dtype=float)
-        self.dim = len(self.links)
 
-    def evaluate(self, q):
-        q = np.atleast_2d(q)
-        pos, jac = self.kin.attached(q, self.links, self.offsets)
-        rot, t = self.base[:3, :3], self.base[:3, 3]
-        pos, jac = pos @ rot.T + t, np.einsum("ab,kmbn->kman", rot, jac)
-        k, m = pos.shape[:2]
-        phi, e = self.field.potential_and_field(pos.reshape(-1, 3), exact_near=False)
-        return phi.reshape(k, m), np.einsum("kmx,kmxn->kmn", -e.reshape(k, m, 3), jac)
+    @property
+    def dim(self) -> int:
+        return len(self.links)
 
 
 def link_samples(collision, links) -> tuple[np.ndarray, np.ndarray]:
