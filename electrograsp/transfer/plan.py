@@ -167,20 +167,23 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
     return carry + blend * (grasp - carry[-1])
 
 
+def _table_pose(table_z: float) -> np.ndarray:
+    """Pose (4, 4) of the table box's centre in the object frame: its top at ``table_z``."""
+    pose = np.eye(4)
+    pose[2, 3] = table_z - TABLE_EXTENTS[2] / 2.0
+    return pose
+
+
 def table_box(table_z: float) -> trimesh.Trimesh:
     """The table the object stands on (object frame, top at ``table_z``): TABLE_EXTENTS centred under the
     object, as the verification's."""
-    box = trimesh.creation.box(extents=TABLE_EXTENTS)
-    box.apply_translation((0.0, 0.0, table_z - TABLE_EXTENTS[2] / 2.0))
-    return box
+    return trimesh.creation.box(extents=TABLE_EXTENTS, transform=_table_pose(table_z))
 
 
 def table_obstacle(table_z: float, base_from_object: np.ndarray) -> Obstacle:
     """The table of :func:`table_box` as an fcl box in the robot's base frame: a convex primitive, so a link
     sinking into it has a signed distance (depth and direction), where fcl gives a mesh's only as -1 m."""
-    pose = np.eye(4)
-    pose[2, 3] = table_z - TABLE_EXTENTS[2] / 2.0
-    return obstacle_box(TABLE_EXTENTS, np.asarray(base_from_object, float) @ pose)
+    return obstacle_box(TABLE_EXTENTS, np.asarray(base_from_object, float) @ _table_pose(table_z))
 
 
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
