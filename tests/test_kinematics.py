@@ -13,6 +13,12 @@ from electrograsp import robots
 from electrograsp.errors import ConfigError, InvalidInputError
 from electrograsp.kinematics import CollisionModel, Kinematics, obstacle_box, obstacle_from_mesh, parse_urdf
 
+#: The mesh penetration estimate's agreement with an exact box's depth [m]: the broad phase's grid (5 mm) and
+#: cover; it errs deep (a primitive's reach towards the nearest surface point overstates it at edges), at most
+#: SHALLOW_TOL shallow.
+PENETRATION_TOL = 5e-3
+SHALLOW_TOL = 3e-3
+
 COMPOSITIONS = [n for n in robots.available() if "compose" in robots.load(n).config]
 
 
@@ -156,6 +162,67 @@ def test_obstacle_distance_gradients_match_finite_differences():
     for i in closest:
         assert ds.distance[i] > 0
         assert np.allclose(ds.gradient[i], fd[i], atol=2e-3), f"primitive {i}"
+
+
+def _box_around(kin, q, link: str, shift, ext=(0.04, 0.04, 0.04)):
+    """An axis-aligned box (extents, pose) centred ``shift (3,)`` [m] from ``link``'s origin at ``q``."""
+    pose = np.eye(4)
+    pose[:3, 3] = kin.link_poses(q[None])[0][kin.model.link_index(link)][:3, 3] + np.asarray(shift, float)
+    return np.asarray(ext, float), pose
+
+
+def test_mesh_distance_gradients_of_every_primitive_kind_match_finite_differences():
+    """The Shadow hand's spheres, cylinders and boxes against a box given as a mesh, all clear of it: the
+    gradients equal finite differences (fcl returns a sphere's witness point against a mesh in the sphere's own
+    frame; taken as a world point, it flipped the gradient)."""
+    model = robots.load("lwr4_shadow")
+    cm = CollisionModel(model)
+    kin = cm.kin
+    q = model.home + 0.05 * np.random.default_rng(1).normal(size=model.dof)
+    ext, pose = _box_around(kin, q, "rh_ffdistal", [0.0, 0.0, 0.03])
+    obs = obstacle_from_mesh(trimesh.creation.box(extents=ext, transform=pose))
+    ds = cm.obstacle_distances(q, [obs])
+    near = np.flatnonzero((ds.distance > 1e-3) & (ds.distance < 0.02))
+    kinds = {cm.prims[ds.pairs[i][0]][1].kind for i in near}
+    assert {"sphere", "cylinder"} <= kinds  # the case the bug was in, and another
+    fd = _fd_distance(cm, q, lambda qq: cm.obstacle_distances(qq, [obs], gradient=False).distance)
+    for i in near:
+        assert np.allclose(ds.gradient[i], fd[i], atol=2e-3), f"primitive {i} ({cm.prims[ds.pairs[i][0]][1].kind})"
+
+
+@pytest.mark.parametrize("shift", [[0.0, 0.0, 0.0], [0.0, 0.0, -0.004], [0.01, 0.0, 0.0]])
+def test_mesh_penetration_has_the_depth_of_the_exact_box(shift):
+    """A box given as a mesh against the same box as an fcl primitive (exact signed distance): where links sink
+    in, the mesh's estimate (fcl itself gives -1 or ~0 there) agrees with the exact depth to about the
+    broad phase's resolution, is negative, and pushes out (its gradient along the exact one)."""
+    model = robots.load("lwr4_shadow")
+    cm = CollisionModel(model)
+    q = model.home.copy()
+    ext, pose = _box_around(cm.kin, q, "rh_ffdistal", shift)
+    exact = cm.obstacle_distances(q, [obstacle_box(ext, pose)])
+    mesh = cm.obstacle_distances(q, [obstacle_from_mesh(trimesh.creation.box(extents=ext, transform=pose))])
+    inside = exact.distance < -1e-3
+    assert inside.sum() >= 3
+    assert (mesh.distance[inside] < 0).all()
+    np.testing.assert_allclose(mesh.distance[inside], exact.distance[inside], atol=PENETRATION_TOL)
+    assert (mesh.distance[inside] <= exact.distance[inside] + SHALLOW_TOL).all()
+    g1, g2 = exact.gradient[inside], mesh.gradient[inside]
+    cos = np.sum(g1 * g2, axis=1) / (np.linalg.norm(g1, axis=1) * np.linalg.norm(g2, axis=1))
+    assert np.median(cos) > 0.9 and (cos > 0).mean() >= 0.8
+
+
+def test_a_primitive_wholly_inside_a_mesh_is_a_penetration():
+    """fcl measures a mesh as a shell: a link wholly inside gets its positive distance to the surface; the
+    collision model reports it as a penetration at least as deep as that distance."""
+    model = robots.load("kuka_lwr4")
+    cm = CollisionModel(model)
+    q = np.zeros(model.dof)
+    ext, pose = _box_around(cm.kin, q, model.link_names[3], [0.0, 0.0, 0.0], ext=(0.5, 0.5, 0.5))
+    ds = cm.obstacle_distances(q, [obstacle_from_mesh(trimesh.creation.box(extents=ext, transform=pose))])
+    exact = cm.obstacle_distances(q, [obstacle_box(ext, pose)])
+    deep = exact.distance < -0.05
+    assert deep.any()
+    assert (ds.distance[deep] < -0.05).all()
 
 
 def test_self_distance_gradients_match_finite_differences():

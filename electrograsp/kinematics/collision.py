@@ -36,6 +36,13 @@ SELF_CONTACT_AT_HOME = 1e-3
 #: Witness points closer than this are degenerate (touching): the gradient direction falls back to
 #: the direction between the two objects' centres [m].
 WITNESS_EPS = 1e-9
+#: A witness point farther than this from its primitive's surface is not on it (fcl gave it in another frame) [m].
+WITNESS_TOL = 1e-6
+#: fcl's distance of a primitive to a mesh at or below this [m] means the primitive crosses the mesh's surface:
+#: fcl then returns -1 (boxes, cylinders, capsules) or an uninitialised ~0 with garbage witness points
+#: (spheres), never a depth; and a primitive wholly inside a mesh gets its (positive) distance to the shell.
+#: Such pairs get the broad phase's estimate instead (:meth:`MeshBroadPhase.penetration`).
+MESH_TOUCH = 1e-9
 
 
 def _fcl_geometry(g: Geometry):
@@ -109,6 +116,44 @@ class MeshBroadPhase:
         half_diag = 0.5 * float(np.linalg.norm(self.spacing))
         sure_out = ~in_box | (~node_in & (lb > half_diag))
         return np.where(sure_out, lb, -np.inf)
+
+    def is_inside(self, points: np.ndarray) -> np.ndarray:
+        """(P,) bool: the grid node nearest each of ``points (P, 3)`` (obstacle frame) is inside the mesh
+        (exact farther than half a cell diagonal from the surface)."""
+        shape = np.array(self.inside.shape)
+        idx = np.rint((points - self.origin) / self.spacing).astype(int)
+        in_box = ((idx >= 0) & (idx < shape)).all(axis=1)
+        out = np.zeros(len(points), dtype=bool)
+        ib = idx[in_box]
+        out[in_box] = self.inside[ib[:, 0], ib[:, 1], ib[:, 2]]
+        return out
+
+    def surely_inside(self, points: np.ndarray) -> np.ndarray:
+        """(P,) bool: ``points (P, 3)`` (obstacle frame) certainly inside the mesh (their nearest grid node is,
+        and they are farther from the surface than half a cell diagonal)."""
+        d, _ = self.tree.query(points)
+        half_diag = 0.5 * float(np.linalg.norm(self.spacing))
+        return self.is_inside(points) & (d - self.cover > half_diag)
+
+    def penetration(self, g: Geometry, t: np.ndarray, crossing: bool) -> tuple[float, np.ndarray, np.ndarray]:
+        """(signed distance [m], point on the primitive, point on the surface) of primitive ``g`` placed at
+        ``t (4, 4)`` (obstacle frame) that crosses the surface (``crossing``) or lies inside: the centre's
+        signed distance to the nearest surface point (negative inside) minus the primitive's extent towards
+        it. An estimate (to the tree's ``cover``, and the nearest grid node's side), negative by at least
+        WITNESS_EPS so that it always reads as a penetration; its witness points give the way out."""
+        c = t[:3, 3]
+        dist, k = self.tree.query(c)
+        s = np.asarray(self.tree.data[k], dtype=float)
+        inside = bool(self.is_inside(c[None])[0])
+        out = (c - s) if not inside else (s - c)  # the outward normal at s, roughly
+        norm = np.linalg.norm(out)
+        n = out / norm if norm > WITNESS_EPS else np.array([0.0, 0.0, 1.0])
+        centre = dist if not inside else -dist
+        h = _support(g, t[:3, :3], n)
+        d = centre - h
+        if crossing or inside:
+            d = min(d, -WITNESS_EPS)
+        return float(d), c - h * n, s
 
 
 _broad_cache: OrderedDict[bytes, MeshBroadPhase] = OrderedDict()
@@ -190,6 +235,20 @@ def _as_obstacle(o) -> Obstacle:
     if isinstance(o, Obstacle):
         return o
     return Obstacle(o, np.asarray(o.getTranslation(), dtype=float), np.inf)  # a bare fcl object: no broad phase
+
+
+def _support(g: Geometry, rot: np.ndarray, n: np.ndarray) -> float:
+    """How far primitive ``g`` (rotated by ``rot``) reaches from its centre along the unit direction ``n`` [m]."""
+    local = rot.T @ n
+    if g.kind == "box":
+        return float(np.abs(local) @ (np.asarray(g.size) / 2))
+    if g.kind == "sphere":
+        return float(g.size[0])
+    r, ln = g.size
+    axial = abs(local[2])
+    if g.kind == "capsule":
+        return float(r + ln / 2 * axial)
+    return float(r * np.sqrt(max(0.0, 1.0 - axial**2)) + ln / 2 * axial)
 
 
 def _bounding_radius(g: Geometry) -> float:
@@ -301,11 +360,20 @@ class CollisionModel:
         return d, np.array(res.nearest_points[0]), np.array(res.nearest_points[1])
 
     @staticmethod
-    def _robot_first(g: Geometry, t: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(point on primitive g placed at t, the other point)."""
+    def _robot_first(g: Geometry, t: np.ndarray, p1: np.ndarray, p2: np.ndarray,
+                     d: float) -> tuple[np.ndarray, np.ndarray]:
+        """(point on primitive g placed at t, the other point), from fcl's witness points at distance d.
+
+        fcl (sphere against a mesh) gives the sphere's witness point in the sphere's own frame: where neither
+        point lies on a sphere, its point is rebuilt on the surface towards the other one."""
         rot, trans = t[:3, :3], t[:3, 3]
         d1 = _primitive_distance(g, rot.T @ (p1 - trans))
         d2 = _primitive_distance(g, rot.T @ (p2 - trans))
+        if g.kind == "sphere" and min(d1, d2) > WITNESS_TOL and d > WITNESS_TOL:
+            other = p1 if abs(d1 - d) <= abs(d2 - d) else p2
+            u = other - trans
+            n = np.linalg.norm(u)
+            return (trans + g.size[0] * u / n if n > WITNESS_EPS else trans.copy()), other
         return (p1, p2) if d1 <= d2 else (p2, p1)
 
     @staticmethod
@@ -378,8 +446,19 @@ class CollisionModel:
             else:
                 other = obstacles[b].obj
             d, p1, p2 = self._pair(self.objects[a], other)
+            broad = None if obstacles is None else obstacles[b].broad
+            if broad is not None:  # a closed mesh: fcl has no depth (see MESH_TOUCH)
+                crossing = d <= MESH_TOUCH
+                inv = np.linalg.inv(obstacles[b].pose)
+                local = inv @ ta
+                if crossing or bool(broad.surely_inside(local[None, :3, 3])[0]):
+                    d, p1, p2 = broad.penetration(self.prims[a][1], local, crossing)
+                    rot, off = obstacles[b].pose[:3, :3], obstacles[b].pose[:3, 3]
+                    dist[k, p] = d
+                    points[k, p] = (rot @ p1 + off, rot @ p2 + off)
+                    continue
             dist[k, p] = d
-            points[k, p] = self._robot_first(self.prims[a][1], ta, p1, p2)
+            points[k, p] = self._robot_first(self.prims[a][1], ta, p1, p2, d)
         grad = np.zeros((k_n, len(pairs), n))
         kk, pp = np.nonzero(checked)
         if gradient and len(kk):
