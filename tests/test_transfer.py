@@ -143,3 +143,29 @@ def test_baselines_track_what_they_map(demo, sphere_field):
     assert np.median(np.linalg.norm(pts - target, axis=-1)) < 0.03  # within the hands' size difference
     qj = joint_mapping(enc, qh, demo.model(), model, base)
     assert qj.shape == (11, model.dof) and np.isfinite(qj).all()
+
+
+@pytest.mark.parametrize("name", ["lwr4_sdh", "lwr4_shadow", "lwr4_metamorphic", "schunk_sdh"])
+def test_arm_and_hand_joints_come_from_the_kinematic_tree(name):
+    """The arm's joints are those moving the hand's mount (the LWR4's seven on a composed robot, none on a bare
+    hand); no hand joint moves the mount; finger links are moved by closing joints, the hand's links by every
+    arm joint."""
+    from electrograsp.transfer import hand_joints
+    from electrograsp.transfer._joints import finger_links, hand_links
+
+    model = robots.load(name)
+    kin = Kinematics(model)
+    arm, hand = arm_joints(model, kin), hand_joints(model, kin)
+    assert sorted([*arm, *hand]) == list(range(model.dof))
+    mount = (model.config.get("compose") or {}).get("parent_link")
+    if mount is None:
+        assert len(arm) == 0
+    else:
+        assert [model.actuated[j] for j in arm] == [f"lwr4_a{k}_joint" for k in range(1, 8)]
+        cols = [model.joint_names.index(model.actuated[j]) for j in hand]
+        assert not kin.ancestors[model.link_index(mount), cols].any()
+    fingers, links = finger_links(model, kin), hand_links(model, kin)
+    assert set(fingers) <= set(links) and len(fingers) < len(links)  # the palm is no finger
+    tips = {model.link_names[kin.point_links[model.point_index(p.name)]] for p in model.points
+            if p.role.endswith("_tip")}
+    assert tips <= set(fingers)

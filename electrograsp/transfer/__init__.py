@@ -12,6 +12,7 @@ The core takes a :class:`Demonstration` (times, human joints, object pose); ``ca
 convert to one with ``capture.session.Session.demonstration()``.
 """
 
+from ._joints import arm_joints, hand_joints
 from .approach import ApproachParams, Execution, execute_grasp
 from .baselines import JOINT_MAPS, closing_direction, fingertip_mapping, joint_mapping
 from .correspondence import PointPair, point_pairs
@@ -20,7 +21,6 @@ from .grasp_pose import GraspPose, GraspPoseParams, solve_grasp_pose
 from .plan import (
     Demonstration,
     TransferPlan,
-    arm_joints,
     encode_demonstration,
     executed_trajectory,
     load_plan,
@@ -31,7 +31,7 @@ from .plan import (
 from .profiles import PROFILES, TransferProfile, profile
 
 __all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "Demonstration", "Encoding", "Execution", "GraspPose",
-           "GraspPoseParams", "PointPair",
-           "TransferPlan", "TransferProfile", "arm_joints", "closing_direction", "encode", "encode_demonstration",
-           "execute_grasp", "executed_trajectory", "fingertip_mapping", "joint_mapping", "load_plan", "place_base",
-           "plan_transfer", "point_pairs", "profile", "resample", "rigid_links", "solve_grasp_pose", "standing_frame"]
+           "GraspPoseParams", "PointPair", "TransferPlan", "TransferProfile", "arm_joints", "closing_direction",
+           "encode", "encode_demonstration", "execute_grasp", "executed_trajectory", "fingertip_mapping",
+           "hand_joints", "joint_mapping", "load_plan", "place_base", "plan_transfer", "point_pairs", "profile",
+           "resample", "rigid_links", "solve_grasp_pose", "standing_frame"]

@@ -19,6 +19,7 @@ from ..errors import InvalidInputError
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 from ._ik import track
+from ._joints import hand_joints
 from .correspondence import PointPair
 from .encode import Encoding
 
@@ -136,7 +137,7 @@ def closing_direction(robot: RobotModel, joints: list[str] | None = None) -> np.
     pos, jac = kin.attached(robot.home, kin.point_links[idx], kin.point_offsets[idx])
     d = pos[0] - centre
     unit = d / np.linalg.norm(d, axis=1, keepdims=True)
-    names = joints if joints is not None else [n for n in robot.actuated if not n.startswith("lwr4_")]
+    names = joints if joints is not None else [robot.actuated[j] for j in hand_joints(robot)]
     out = np.zeros(robot.dof)
     for name in names:
         j = robot.actuated.index(name)
@@ -165,8 +166,8 @@ def joint_mapping(human: Encoding, human_q: np.ndarray, human_model: RobotModel,
         h = human_model.actuated.index(hmap[name])
         value = robot.home[j] + signs[k] * hsigns[k] * (human_q[:, h] - human_model.home[h])
         fixed[:, j] = np.clip(value, robot.lower[j], robot.upper[j])
-    for j, name in enumerate(robot.actuated):  # unmapped hand joints keep their home
-        if name not in hmap and not name.startswith("lwr4_"):
+    for j in hand_joints(robot):  # unmapped hand joints keep their home
+        if robot.actuated[j] not in hmap:
             fixed[:, j] = robot.home[j]
     kin = Kinematics(robot)
     links, offsets, targets = carry_targets(robot, kin, human)
