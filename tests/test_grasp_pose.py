@@ -25,16 +25,19 @@ TOL = 1e-6
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 10_000))
 def test_linear_tasks_reach_the_weighted_least_squares_optimum(seed):
-    """Two linear tasks, rho_1 |A q - a|^2 + rho_2 |q - b|^2: the optimum solves the normal equations."""
+    """Two linear tasks, rho_1 |A q - a|^2 + rho_2 |q - b|^2, and the pull p |q - q0|^2 to the start q0: the
+    optimum solves the normal equations; the cost reported is the tasks' alone."""
     rng = np.random.default_rng(seed)
     n = 4
-    a_mat, a, b = rng.normal(size=(3, n)), rng.normal(size=3), rng.normal(size=n)
+    a_mat, a, b, q0 = rng.normal(size=(3, n)), rng.normal(size=3), rng.normal(size=n), rng.normal(size=n)
     rho1, rho2 = 10.0 ** rng.uniform(-1, 2), 10.0 ** rng.uniform(-1, 2)
+    pull = rng.choice([0.0, 10.0 ** rng.uniform(-2, 1)])
     tasks = [Task(LinearMap(a_mat), rho=rho1, target=a, final_only=True),
              Task(PostureMap(n), rho=rho2, target=b, final_only=True)]
-    exact = np.linalg.solve(rho1 * a_mat.T @ a_mat + rho2 * np.eye(n), rho1 * a_mat.T @ a + rho2 * b)
+    exact = np.linalg.solve(rho1 * a_mat.T @ a_mat + (rho2 + pull) * np.eye(n),
+                            rho1 * a_mat.T @ a + rho2 * b + pull * q0)
     big = np.full(n, 100.0)
-    pose = solve_grasp_pose(tasks, [np.zeros(n)], -big, big, STEPS, GraspPoseParams(tolerance=1e-12))
+    pose = solve_grasp_pose(tasks, [q0], -big, big, STEPS, GraspPoseParams(tolerance=1e-12, posture=pull))
     np.testing.assert_allclose(pose.q, exact, atol=1e-6)
     expected = rho1 * np.sum((a_mat @ exact - a) ** 2) + rho2 * np.sum((exact - b) ** 2)
     assert pose.cost == pytest.approx(expected, rel=1e-6, abs=1e-9)
@@ -44,7 +47,8 @@ def test_bounds_hold_and_a_separable_target_beyond_them_ends_on_the_bound():
     n = 3
     lo, hi = np.array([-1.0, -1.0, 0.0]), np.array([1.0, 0.5, 2.0])
     target = np.array([3.0, 0.2, -4.0])  # beyond, inside, beyond
-    pose = solve_grasp_pose([Task(PostureMap(n), rho=1.0, target=target)], [np.zeros(n)], lo, hi, STEPS)
+    pose = solve_grasp_pose([Task(PostureMap(n), rho=1.0, target=target)], [np.zeros(n)], lo, hi, STEPS,
+                            GraspPoseParams(posture=0.0))
     np.testing.assert_allclose(pose.q, [1.0, 0.2, 0.0], atol=1e-5)
     assert (pose.q >= lo).all() and (pose.q <= hi).all()
 
@@ -62,7 +66,8 @@ class _DoubleWell:
 def test_the_best_start_wins():
     tasks = [Task(_DoubleWell(), rho=1.0, target=np.zeros(1)),
              Task(PostureMap(1), rho=0.01, target=np.array([2.0]))]
-    pose = solve_grasp_pose(tasks, [np.array([-0.8]), np.array([0.8])], np.array([-3.0]), np.array([3.0]), STEPS)
+    pose = solve_grasp_pose(tasks, [np.array([-0.8]), np.array([0.8])], np.array([-3.0]), np.array([3.0]), STEPS,
+                            GraspPoseParams(posture=0.0))
     assert pose.start == 1 and pose.q[0] > 0.9
     assert pose.start_costs[0] > pose.start_costs[1]
     assert set(pose.task_costs) == {"_DoubleWell", "posture"}
@@ -73,9 +78,24 @@ def test_only_tasks_weighted_at_the_last_slice_count():
     early[-1] = 0.0
     tasks = [Task(PostureMap(2), rho=early, target=np.array([5.0, 5.0]), name="early"),
              Task(PostureMap(2), rho=1.0, target=np.array([0.3, -0.2]), final_only=True, name="late")]
-    pose = solve_grasp_pose(tasks, [np.zeros(2)], -np.ones(2) * 9, np.ones(2) * 9, STEPS)
+    pose = solve_grasp_pose(tasks, [np.zeros(2)], -np.ones(2) * 9, np.ones(2) * 9, STEPS, GraspPoseParams(posture=0.0))
     np.testing.assert_allclose(pose.q, [0.3, -0.2], atol=1e-6)
     assert list(pose.task_costs) == ["late"]
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(0.01, 1.0))
+def test_the_posture_pull_picks_the_nearest_of_a_redundant_tasks_solutions(x0, y0, pull):
+    """rho (q_0 + q_1 - 1)^2 leaves q_0 - q_1 free (as the tasks leave an arm's self-motion); with the pull
+    p |q - q0|^2 the optimum is q0 + t (1, 1), t = rho (1 - s0) / (2 rho + p), s0 = q0_0 + q0_1: the start
+    moved straight onto the solution line, not anywhere along it."""
+    rho = 100.0
+    task = Task(LinearMap(np.array([[1.0, 1.0]])), rho=rho, target=np.array([1.0]), final_only=True)
+    q0 = np.array([x0, y0])
+    pose = solve_grasp_pose([task], [q0], -np.full(2, 9.0), np.full(2, 9.0), STEPS,
+                            GraspPoseParams(tolerance=1e-12, posture=pull))
+    t = rho * (1.0 - x0 - y0) / (2 * rho + pull)
+    np.testing.assert_allclose(pose.q, q0 + t, atol=1e-6)
 
 
 def test_bad_input_is_refused():
@@ -89,6 +109,10 @@ def test_bad_input_is_refused():
         solve_grasp_pose([task], [np.array([np.nan, 0.0])], -np.ones(2), np.ones(2), STEPS)
     with pytest.raises(InvalidInputError):
         GraspPoseParams(blend_from=1.0)
+    with pytest.raises(InvalidInputError, match="posture"):
+        GraspPoseParams(posture=-1.0)
+    with pytest.raises(InvalidInputError, match="allowance"):
+        PenetrationMap(_PointsInField(None, 1), allowance=-0.001)
 
 
 class _PointsInField:
@@ -118,6 +142,11 @@ def test_penetration_grows_with_depth_as_the_interior_potential_and_is_zero_outs
     phi, jac = pen.evaluate(pts.reshape(1, -1))
     np.testing.assert_allclose(phi[0, :3], (1.0 + depths) ** 3 - 1.0, rtol=0.15)
     assert phi[0, 3] == 0.0 and not jac[0, 3].any()
+    # with an allowance, a point costs only beyond it: (1 + d)^3 - (1 + a)^3, and nothing shallower
+    allow = PenetrationMap(_PointsInField(baked_sphere, len(pts)), allowance=0.007)
+    phi_a = allow.evaluate(pts.reshape(1, -1))[0][0]
+    assert phi_a[0] == 0.0 and phi_a[3] == 0.0
+    np.testing.assert_allclose(phi_a[1:3], (1.0 + depths[1:]) ** 3 - 1.007**3, rtol=0.3)
     # the Jacobian is the potential's gradient where the point is inside: finite differences
     h = 1e-5
     x = pts.reshape(-1)
@@ -149,7 +178,43 @@ def test_a_costly_task_polishes_the_cheap_tasks_solution():
     either side, the polish then settles in the well at +1 (the joint optimum, between 0.9 and 1)."""
     tasks = [Task(_Costly(), rho=1.0, target=np.zeros(1)), Task(PostureMap(1), rho=0.1, target=np.array([0.9]))]
     pose = solve_grasp_pose(tasks, [np.array([-0.9])], np.array([-3.0]), np.array([3.0]), STEPS,
-                            GraspPoseParams(polish_evaluations=30))
+                            GraspPoseParams(polish_evaluations=30, posture=0.0))
     # d/dq [(q^2 - 1)^2 + 0.1 (q - 0.9)^2] = 0 near q = 1: 4 q (q^2 - 1) + 0.2 (q - 0.9) = 0
     q = pose.q[0]
     assert 0.9 < q < 1.0 and abs(4 * q * (q**2 - 1) + 0.2 * (q - 0.9)) < 1e-4
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from(["box", "cylinder", "capsule", "sphere"]),
+       st.lists(st.floats(0.005, 0.2), min_size=3, max_size=3))
+def test_surface_samples_lie_on_the_primitive(kind, dims):
+    """Every sample is on the primitive's surface (its unsigned distance to it is zero), and they span it."""
+    from electrograsp.kinematics.collision import _primitive_distance
+    from electrograsp.kinematics.urdf import Geometry
+    from electrograsp.transfer.grasp_pose import _surface_samples
+
+    size = {"box": dims, "cylinder": dims[:2], "capsule": dims[:2], "sphere": dims[:1]}[kind]
+    g = Geometry(kind, tuple(size), np.eye(4))
+    pts = _surface_samples(kind, size)
+    assert len(pts) >= 6
+    assert max(_primitive_distance(g, p) for p in pts) < 1e-12
+    np.testing.assert_allclose(pts.mean(axis=0), 0.0, atol=1e-12)  # symmetric about the primitive's centre
+
+
+def test_link_samples_cover_every_primitive_in_its_link_frame():
+    """The samples of a link, mapped back through each primitive's origin, lie on that primitive's surface."""
+    from electrograsp import robots
+    from electrograsp.kinematics import Kinematics
+    from electrograsp.kinematics.collision import CollisionModel, _primitive_distance
+    from electrograsp.transfer.grasp_pose import link_samples
+
+    model = robots.load("lwr4_sdh")
+    cm = CollisionModel(model, Kinematics(model))
+    links, offsets = link_samples(cm, model.link_names)
+    assert set(links.tolist()) == {link for link, _ in cm.prims}
+    for link in set(links.tolist()):
+        prims = [g for lk, g in cm.prims if lk == link]
+        for p in offsets[links == link]:
+            d = min(_primitive_distance(g, np.linalg.inv(g.origin)[:3, :3] @ p + np.linalg.inv(g.origin)[:3, 3])
+                    for g in prims)
+            assert d < 1e-9

@@ -5,8 +5,8 @@ a naive start that penetrates the object, the collision terms push the hand out 
 from travelling back round to where the targets are, so the grasp ends in a poor local minimum (the hand
 short of the object, the fingertips' (u, v) off by ~0.5 rad). The grasp itself is a small problem: the
 robot's n joints against the final slice's targets (potential and (u, v) of the fingertips, coverage,
-force closure) and hinges (collision; the fingers kept from sinking into the object, :class:`PenetrationMap`,
-and off the table). It is solved here with a trust-region reflective least squares inside the joint
+force closure) and hinges (collision; every link kept from sinking into the object, :class:`PenetrationMap`,
+and the fingers off the table). It is solved here with a trust-region reflective least squares inside the joint
 limits (``scipy.optimize.least_squares``: bounds, analytic Jacobians from the task maps) from each start,
 and the best kept. The trajectory is then blended into that grasp (:func:`blend_into`) and the reach to
 it re-planned at execution (:mod:`.approach`).
@@ -29,9 +29,16 @@ __all__ = ["AttachedPotentialMap", "GraspPose", "GraspPoseParams", "PenetrationM
 
 #: Samples along a collision primitive's long axis, as fractions of its half length (and its centre).
 AXIS_SAMPLES = (-0.8, 0.0, 0.8)
+#: Surface samples of a link's collision primitives are about this far apart at most [m].
+SAMPLE_SPACING = 0.015
+#: Surface samples per ring of a cylinder or capsule, at least.
+RING_POINTS = 4
 
 #: The conductor's potential [V]: the object's surface; inside, the baked interior potential exceeds it.
 SURFACE_POTENTIAL = 1.0
+#: Length scale of the interior potential, (1 + depth / l)^3 [m], where the field does not say
+#: (``ChargedObject.interior_length``, 1 m as in the paper).
+INTERIOR_LENGTH = 1.0
 
 #: The joint bounds of the least squares sit this far inside the model's limits [rad] (scipy needs the start
 #: strictly inside).
@@ -48,14 +55,23 @@ class GraspPoseParams:
     tolerance: float = 1e-6  # ftol = xtol of the least squares
     scene_clearance: float = 0.03  # [m] hinge distance of the finger links to the table and obstacles at the grasp
     #   (room to open them for the approach: a finger wedged against the table cannot, and knocks the object)
-    penetration: float = 1e6  # rho of the finger points' penetration [1/V^2] (PenetrationMap: ~3 V per m of depth)
+    penetration: float = 1e6  # rho of the links' surface points' penetration [1/V^2] (PenetrationMap: ~3 V per m
+    #   of depth; link_samples)
+    penetration_allowance: float = 0.004  # [m] depth a link's surface point may sink in at no cost (soft contact:
+    #   around a fingertip on the surface its pad's samples are a few mm inside; a link deeper is a collision)
     blend_from: float = 0.5  # the trajectory blends into the solved grasp from this fraction of the motion on
+    posture: float = 0.1  # rho of the joints' distance from the start [1/rad^2]: small against the tasks, it
+    #   holds the arm's self-motion (7 joints for a 6-D hand pose, plus the hand's spare ones), which the tasks
+    #   leave free; without it the solve drifts to another arm configuration, and the motion blended into
+    #   it swings the hand through the scene
 
     def __post_init__(self) -> None:
         counts = (self.max_evaluations, self.polish_evaluations)
-        if min(counts) < 1 or not self.tolerance > 0 or self.scene_clearance < 0 or self.penetration < 0:
+        if (min(counts) < 1 or not self.tolerance > 0 or self.scene_clearance < 0 or self.penetration < 0
+                or self.posture < 0 or self.penetration_allowance < 0):
             raise InvalidInputError("GraspPoseParams needs max_evaluations >= 1, polish_evaluations >= 1, "
-                                    "tolerance > 0, scene_clearance >= 0 and penetration >= 0")
+                                    "tolerance > 0, and scene_clearance, penetration, penetration_allowance and "
+                                    "posture >= 0")
         if not 0 <= self.blend_from < 1:
             raise InvalidInputError(f"GraspPoseParams.blend_from must be in [0, 1), got {self.blend_from!r}")
 
@@ -74,20 +90,27 @@ class GraspPose:
 
 
 class PenetrationMap(TaskMap):
-    """max(0, phi - 1) [V] at each chosen robot point: inside the object the baked potential is the interior
-    field (1 + depth / l)^3 (l = 1 m: ~3 V per metre of depth), so this grows smoothly with how deep a point
-    sinks in, where fcl only says that a link penetrates a mesh. Zero outside."""
+    """max(0, phi - phi_a) [V] at each chosen robot point: inside the object the baked potential is the interior
+    field (1 + depth / l)^3 (l the object's ``interior_length``, 1 m: ~3 V per metre of depth), so this grows
+    smoothly with how deep a point sinks in (fcl's depth in a mesh is a coarse estimate). ``allowance`` [m]:
+    the depth a point may sink in at no cost, phi_a = (1 + allowance / l)^3 (soft contact: a fingertip's pad
+    at the surface puts the samples around it a little inside). Zero outside."""
 
     name = "penetration"
 
-    def __init__(self, potential: PotentialMap) -> None:
+    def __init__(self, potential: PotentialMap, allowance: float = 0.0) -> None:
+        if allowance < 0:
+            raise InvalidInputError(f"PenetrationMap allowance must be >= 0 [m], got {allowance!r}")
         self.potential = potential
         self.dim = potential.dim
+        obj = getattr(getattr(potential, "field", None), "obj", None)
+        length = getattr(obj, "interior_length", INTERIOR_LENGTH)
+        self.threshold = SURFACE_POTENTIAL * (1.0 + allowance / length) ** 3
 
     def evaluate(self, q):
         phi, jac = self.potential.evaluate(q)
-        inside = phi > SURFACE_POTENTIAL
-        return np.where(inside, phi - SURFACE_POTENTIAL, 0.0), jac * inside[..., None]
+        inside = phi > self.threshold
+        return np.where(inside, phi - self.threshold, 0.0), jac * inside[..., None]
 
 
 class AttachedPotentialMap(PotentialMap):
@@ -107,26 +130,60 @@ class AttachedPotentialMap(PotentialMap):
         return len(self.links)
 
 
-def link_samples(collision, links) -> tuple[np.ndarray, np.ndarray]:
-    """(link indices (m,), offsets (m, 3) [m]): points along each collision primitive of ``links`` (names) -
-    its centre and AXIS_SAMPLES of the way to the ends of its long axis - where a segment sinks into an
-    object between the named interaction points."""
+def _surface_samples(kind: str, size, spacing: float = SAMPLE_SPACING) -> np.ndarray:
+    """(m, 3) [m] points on a collision primitive's surface (its frame), at most about ``spacing`` apart (so
+    that a narrow part of an object cannot poke in between them unseen): a box's boundary points of a lattice
+    over it; a cylinder's or capsule's rings along its axis (z) and its end centres; a sphere's 6 axis
+    points and 8 diagonals."""
+    size = np.asarray(size, float)
+
+    def ticks(length: float) -> np.ndarray:
+        return np.linspace(-1.0, 1.0, max(3, int(np.ceil(length / spacing)) + 1))
+
+    if kind == "box":
+        grid = np.stack(np.meshgrid(*(ticks(x) for x in size), indexing="ij"), axis=-1).reshape(-1, 3)
+        return grid[np.abs(grid).max(axis=1) >= 1.0] * (size / 2)
+    if kind in ("cylinder", "capsule"):
+        r, half = size[0], size[1] / 2
+        ang = np.linspace(0.0, 2 * np.pi, max(RING_POINTS, int(np.ceil(2 * np.pi * r / spacing))), endpoint=False)
+        ring = np.stack([r * np.cos(ang), r * np.sin(ang), np.zeros_like(ang)], axis=1)
+        rings = [ring + [0.0, 0.0, f * half] for f in ticks(size[1])]
+        cap = half + (r if kind == "capsule" else 0.0)
+        return np.vstack([*rings, [[0.0, 0.0, cap], [0.0, 0.0, -cap]]])
+    r = size[0]
+    diag = np.stack(np.meshgrid([-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0], indexing="ij"), axis=-1).reshape(-1, 3)
+    return np.vstack([np.eye(3) * r, -np.eye(3) * r, diag * r / np.sqrt(3.0)])
+
+
+def _axis_samples(kind: str, size) -> np.ndarray:
+    """(m, 3) [m] points on a collision primitive's long axis (its frame): its centre and AXIS_SAMPLES of the
+    way to its ends."""
+    size = np.asarray(size, float)
+    if kind == "box":
+        axis = int(np.argmax(size))
+        half = 0.5 * size[axis]
+    elif kind in ("cylinder", "capsule"):
+        axis, half = 2, 0.5 * size[1]
+    else:
+        return np.zeros((1, 3))
+    out = np.zeros((len(AXIS_SAMPLES), 3))
+    out[:, axis] = np.asarray(AXIS_SAMPLES) * half
+    return out
+
+
+def link_samples(collision, links, *, surface: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(link indices (m,), offsets (m, 3) [m]): points of each collision primitive of ``links`` (names), where
+    a link sinks into an object between (or away from) the named interaction points: on its surface
+    (:func:`_surface_samples`, for the palm: any depth of it is a collision) or, ``surface`` False, on its long
+    axis (:func:`_axis_samples`, for finger segments: a segment touching the object has its surface in it, and
+    the executed closing stops at the touch anyway; only a finger sunk in to its core is wrong)."""
     idx, offs = [], []
     for k in collision.prims_of(links):
         link, g = collision.prims[k]
-        if g.kind == "box":
-            axis = int(np.argmax(g.size))
-            half = 0.5 * g.size[axis]
-        elif g.kind in ("cylinder", "capsule"):
-            axis, half = 2, 0.5 * g.size[1]
-        else:
-            axis, half = 2, 0.0
-        for f in AXIS_SAMPLES if half > 0 else (0.0,):
-            local = np.zeros(3)
-            local[axis] = f * half
-            idx.append(link)
-            offs.append(g.origin[:3, :3] @ local + g.origin[:3, 3])
-    return np.array(idx, dtype=int), np.array(offs, dtype=float).reshape(-1, 3)
+        local = _surface_samples(g.kind, g.size) if surface else _axis_samples(g.kind, g.size)
+        idx.extend([link] * len(local))
+        offs.append(local @ g.origin[:3, :3].T + g.origin[:3, 3])
+    return np.array(idx, dtype=int), (np.vstack(offs) if offs else np.zeros((0, 3)))
 
 
 def _final(tasks: list[Task], steps: int):
@@ -160,20 +217,39 @@ def _costs(final, q: np.ndarray) -> dict:
     return {f[0].label: float(np.sum(_residual([f], q, jacobian=False) ** 2)) for f in final}
 
 
-def _least_squares(final, x0, lo, hi, evaluations: int, tolerance: float) -> np.ndarray:
+def _least_squares(final, x0, lo, hi, evaluations: int, tolerance: float, posture: float = 0.0,
+                   anchor: np.ndarray | None = None) -> np.ndarray:
+    """The bounded least squares from ``x0`` (moved strictly inside ``[lo, hi]``), with ``posture`` x |x - anchor|^2
+    added (``anchor`` default x0).
+
+    Solved for the step d = x - x0 from d = 0: scipy's TRF sizes its first trust region by |x0| (1 if x0 = 0),
+    which for joint angles depends only on where each joint's zero lies (a start near zero stalls at once, one
+    far from it takes a first step of radians)."""
     from scipy.optimize import least_squares
 
+    x0 = np.clip(np.asarray(x0, float), lo + BOUND_MARGIN, hi - BOUND_MARGIN)  # d = 0 strictly inside
+    anchor = np.asarray(x0 if anchor is None else anchor, float)
+    w = np.sqrt(posture)
+    eye = w * np.eye(len(anchor))
+
+    def fun(d):
+        x = x0 + d
+        return np.concatenate([_residual(final, x, jacobian=False), w * (x - anchor)])
+
+    def jac(d):
+        return np.vstack([_residual(final, x0 + d)[1], eye])
+
     # scipy evaluates the residual at every trial point and the Jacobian only where a step was accepted
-    sol = least_squares(lambda x: _residual(final, x, jacobian=False), x0, jac=lambda x: _residual(final, x)[1],
-                        bounds=(lo, hi), method="trf", max_nfev=evaluations, ftol=tolerance, xtol=tolerance,
-                        x_scale="jac")
-    return np.clip(sol.x, lo, hi)
+    sol = least_squares(fun, np.zeros_like(x0), jac=jac, bounds=(lo - x0, hi - x0), method="trf",
+                        max_nfev=evaluations, ftol=tolerance, xtol=tolerance, x_scale="jac")
+    return np.clip(x0 + sol.x, lo, hi)
 
 
 def solve_grasp_pose(tasks: list[Task], starts: list[np.ndarray], lower: np.ndarray, upper: np.ndarray,
                      steps: int, params: GraspPoseParams = GraspPoseParams()) -> GraspPose:  # noqa: B008 - frozen
     """The posture minimising the tasks' last-slice cost (``steps`` = T + 1 slices of their schedules) within
-    ``[lower, upper]`` [rad], from each of ``starts`` ((n,) each); the best wins (a start already best stays)."""
+    ``[lower, upper]`` [rad], from each of ``starts`` ((n,) each), held near it by ``params.posture``; the
+    lowest task cost wins (a start already best stays)."""
     t0 = time.perf_counter()
     final = _final(tasks, steps)
     if not final:
@@ -184,16 +260,16 @@ def solve_grasp_pose(tasks: list[Task], starts: list[np.ndarray], lower: np.ndar
     hi = np.asarray(upper, float) - BOUND_MARGIN
     best_q, best_cost, best_start, costs = None, np.inf, -1, []
     for k, q0 in enumerate(starts):
-        q0 = np.clip(np.asarray(q0, float), lo, hi)
+        q0 = np.clip(np.asarray(q0, float), lo + BOUND_MARGIN, hi - BOUND_MARGIN)  # strictly inside
         if q0.shape != lo.shape or not np.isfinite(q0).all():
             raise InvalidInputError(f"start {k} must be {lo.shape} finite joint values [rad], got shape {q0.shape}")
         cheap = [f for f in final if not getattr(f[0].map, "costly", False)]
         x = q0
         if cheap and len(cheap) < len(final):  # the costly task only polishes what the others found
-            x = _least_squares(cheap, x, lo, hi, params.max_evaluations, params.tolerance)
-            x = _least_squares(final, x, lo, hi, params.polish_evaluations, params.tolerance)
+            x = _least_squares(cheap, x, lo, hi, params.max_evaluations, params.tolerance, params.posture, q0)
+            x = _least_squares(final, x, lo, hi, params.polish_evaluations, params.tolerance, params.posture, q0)
         else:
-            x = _least_squares(final, x, lo, hi, params.max_evaluations, params.tolerance)
+            x = _least_squares(final, x, lo, hi, params.max_evaluations, params.tolerance, params.posture, q0)
         cost = float(np.sum(_residual(final, x, jacobian=False) ** 2))
         costs.append(cost)
         if cost < best_cost:
