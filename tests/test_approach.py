@@ -131,8 +131,8 @@ def test_standing_frame_levels_the_bottoms_and_moved_round_trips():
 
 
 def test_table_obstacle_is_the_table_box_with_a_depth_in_penetration():
-    """The table as an fcl box: the same distances as its mesh where the robot is clear of it, and a real
-    (negative, finite) depth where a link sinks in, where the mesh reports only -1 m."""
+    """The table as an fcl box: the same distances as its mesh where the robot is clear of it, and the exact
+    (negative, finite) depth where a link sinks in (the mesh's is an estimate, see test_kinematics)."""
     from electrograsp.transfer.plan import table_obstacle
 
     model = robots.load("lwr4_sdh")
@@ -146,4 +146,34 @@ def test_table_obstacle_is_the_table_box_with_a_depth_in_penetration():
             assert near.sum() >= 2
             np.testing.assert_allclose(box[near], mesh[near], atol=1e-5)
         else:
-            assert box.min() < -0.01 and box.min() > -0.2 and mesh.min() == -1.0
+            assert -0.2 < box.min() < -0.01 and mesh.min() < 0
+
+
+def test_scene_obstacle_is_an_exact_box_for_a_box_primitive():
+    """A ``trimesh.primitives.Box`` obstacle collides as an fcl box (exact): its distances match the same box as
+    a mesh where the robot is clear, and a link inside it gets a depth; other meshes stay meshes."""
+    import trimesh
+
+    from electrograsp.transfer.plan import scene_obstacle
+
+    model = robots.load("lwr4_sdh")
+    cm = CollisionModel(model, Kinematics(model))
+    q = model.home
+    ext = np.array([0.3, 0.3, 0.1])
+    base_from_object = np.eye(4)
+    base_from_object[:3, 3] = [0.0, 0.0, -0.3]
+    for z, sinks in ((0.23, False), (0.33, True)):  # 2 cm under the base; around the base link (base at z 0.3)
+        pose = np.eye(4)
+        pose[:3, :3] = trimesh.transformations.rotation_matrix(0.3, [0, 0, 1])[:3, :3]
+        pose[2, 3] = z
+        box = trimesh.primitives.Box(extents=ext, transform=pose)
+        mesh = trimesh.creation.box(extents=ext, transform=pose)
+        assert scene_obstacle(mesh, base_from_object).broad is not None  # a plain mesh stays a BVH
+        d_box = cm.obstacle_distances(q, [scene_obstacle(box, base_from_object)], gradient=False).distance
+        d_mesh = cm.obstacle_distances(q, [scene_obstacle(mesh, base_from_object)], gradient=False).distance
+        if not sinks:
+            near = d_mesh < 0.2
+            assert near.sum() >= 2
+            np.testing.assert_allclose(d_box[near], d_mesh[near], atol=1e-5)
+        else:
+            assert -0.2 < d_box.min() < -0.005 and d_mesh.min() < 0

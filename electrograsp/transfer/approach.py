@@ -4,11 +4,15 @@ A plan (the transfer's, or a baseline's) ends in a grasp posture ``q_T`` whose f
 Driven there directly, the fingers arrive sideways and push a light object over before any grip forms.
 A robot grasp is therefore executed in stages, as real grasp pipelines do:
 
-1. **Pre-shape.** Each finger opens from ``q_T`` against its closing direction (the smallest opening of a
-   searched range) until all its links clear the object by ``clearance``; the open hand is ``q_open``.
-2. **Pre-grasp.** The palm backs off ``retreat`` along its normal (grasp centre minus palm centre at
+1. **Pre-grasp.** The palm backs off ``retreat`` along its normal (grasp centre minus palm centre at
    ``q_T``), turned upwards where that would run into the table; three points of the palm follow that
    straight line (damped least squares, warm-started from ``q_T``), so the palm does not turn.
+2. **Pre-shape.** Each finger opens from ``q_T`` against its closing direction (the smallest opening of a
+   searched range) until all its links clear the object by ``clearance`` and the table and obstacles by
+   ``scene_clearance``, at the grasp and all along the line (an open finger wrapped behind the object
+   sweeps through it as the palm comes in); the open hand is ``q_open``. If no opening clears that line,
+   or the arm would touch the table or an obstacle on it, the line is tilted halfway up, then straight up,
+   and the best of them kept.
 3. **Reach.** The planned motion, shifted in joint space by a smooth blend so that it ends at the
    pre-grasp with the hand open, instead of at the grasp.
 4. **Approach** along the line, hand open; then **close** the fingers from ``q_open`` to ``contact_gap``
@@ -31,6 +35,7 @@ from ..kinematics import Kinematics
 from ..kinematics.collision import CollisionModel, Obstacle
 from ..kinematics.model import RobotModel
 from ._ik import track
+from ._joints import arm_joints, hand_joints
 from .baselines import closing_direction
 
 __all__ = ["ApproachParams", "Execution", "execute_grasp"]
@@ -39,6 +44,13 @@ __all__ = ["ApproachParams", "Execution", "execute_grasp"]
 LINE_SUBSTEPS = 4
 #: Spread of the three palm points that hold the palm's orientation along the line [m].
 PALM_SPREAD = 0.05
+#: A fallback approach direction is tried only if it differs from those before by more than this [deg].
+RETREAT_MIN_TURN = 15.0
+#: Pre-shape candidates checked along the approach line per batch (smallest openings first).
+LINE_CHUNK = 16
+#: When no pre-shape clears everything, this many (the farthest from the object at the grasp) are compared
+#: along the line.
+FALLBACK_CANDIDATES = 32
 
 
 @dataclass(frozen=True)
@@ -116,15 +128,21 @@ def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tu
 
 
 def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacle, scene: list[Obstacle],
-               p: ApproachParams):
+               p: ApproachParams, line_arm: np.ndarray | None = None):
     """(q_open, q_contact, clearance): per finger the least opening (searched on a grid: its first closing joint
     by one amount, the rest of its chain by another, since a finger beside the table may clear the object by
     opening its distal joints but not its proximal one) clearing the object by ``p.clearance`` with its links
-    ``p.scene_clearance`` off the table and obstacles; if none does both, the one farthest from the object
-    among those clear of the scene, else the one farthest from the scene. ``q_contact``: the largest opening
-    along the same path clearing the object only by ``p.contact_gap`` (at most the planned grasp)."""
+    ``p.scene_clearance`` off the table and obstacles, at the grasp and at every posture of the approach line
+    ``line_arm (L, n)`` (its arm joints; the open fingers travel the whole line, and a finger wrapped behind
+    the object that clears it at the grasp can sweep through it on the way in); if none does both, the one
+    farthest from the object among those clear of the scene, else the one farthest from the scene.
+    ``q_contact``: the largest opening along the same path clearing the object only by ``p.contact_gap`` (at
+    most the planned grasp), at the grasp. ``clearance`` is the smallest finger-object distance of the
+    pre-shape over the line [m]."""
     alphas = np.linspace(0.0, p.open_span, p.open_samples)
     q_open, q_contact = q_grasp.copy(), q_grasp.copy()
+    arm = arm_joints(model, cm.kin)
+    line_arm = q_grasp[None, :] if line_arm is None else np.asarray(line_arm, float)
     worst = np.inf
     for joints, links in fingers:
         prims = cm.prims_of(links)
@@ -135,19 +153,39 @@ def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstac
             qs[k, first] -= a * closing[first]
             qs[k, rest] -= b * closing[rest]
         qs = np.clip(qs, model.lower, model.upper)
-        d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims).distance.min(axis=1)
-        if scene:
-            free = cm.obstacle_distances_batch(qs, list(scene), gradient=False, prims=prims).distance.min(axis=1)
-        else:
-            free = np.full(len(qs), np.inf)
+
+        def clearances(cands: np.ndarray, prims=prims):
+            """(object, scene) distances of the candidates' finger links, the least over the line."""
+            along = np.repeat(cands[None], len(line_arm), axis=0)
+            along[:, :, arm] = line_arm[:, None, arm]
+            flat = along.reshape(-1, model.dof)
+            d = cm.obstacle_distances_batch(flat, [obj], gradient=False, prims=prims).distance.min(axis=1)
+            free = (cm.obstacle_distances_batch(flat, list(scene), gradient=False, prims=prims).distance.min(axis=1)
+                    if scene else np.full(len(flat), np.inf))
+            return d.reshape(len(line_arm), -1).min(axis=0), free.reshape(len(line_arm), -1).min(axis=0)
+
+        # at the grasp first (cheap), then along the line for the smallest openings that pass there
+        d0, free0 = _at_grasp(cm, qs, obj, scene, prims)
         size = np.array([a + b for a, b in grid])
-        ok = (d >= p.clearance) & (free >= p.scene_clearance)
-        if ok.any():
-            k_open = int(np.argmin(np.where(ok, size, np.inf)))
-        elif (free >= p.scene_clearance).any():
-            k_open = int(np.argmax(np.where(free >= p.scene_clearance, d, -np.inf)))
-        else:
-            k_open = int(np.argmax(free))
+        passing = np.flatnonzero((d0 >= p.clearance) & (free0 >= p.scene_clearance))
+        passing = passing[np.argsort(size[passing], kind="stable")]
+        k_open, d_open = -1, -np.inf
+        for chunk in np.array_split(passing, max(1, int(np.ceil(len(passing) / LINE_CHUNK)))):
+            if not len(chunk):
+                continue
+            d, free = clearances(qs[chunk])
+            ok = np.flatnonzero((d >= p.clearance) & (free >= p.scene_clearance))
+            if len(ok):
+                k_open, d_open = int(chunk[ok[0]]), float(d[ok[0]])
+                break
+        if k_open < 0:  # nothing clears everything: the farthest from the object of those clear of the scene
+            cands = np.lexsort((-d0, free0 < p.scene_clearance))[:FALLBACK_CANDIDATES]  # scene-free, then farthest
+            d, free = clearances(qs[cands])
+            if (free >= p.scene_clearance).any():
+                j = int(np.argmax(np.where(free >= p.scene_clearance, d, -np.inf)))
+            else:
+                j = int(np.argmax(free))
+            k_open, d_open = int(cands[j]), float(d[j])
         # closing back along the straight path from the pre-shape to the grasp, to contact_gap short
         path = q_grasp[None, :] + np.linspace(1.0, 0.0, p.open_samples)[:, None] * (qs[k_open] - q_grasp)[None, :]
         path = np.clip(path, model.lower, model.upper)  # rounding must not step past a limit the ends sit on
@@ -156,8 +194,35 @@ def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstac
         k_touch = int(far[-1]) if len(far) and far[0] == 0 else 0
         q_open[joints] = qs[k_open, joints]
         q_contact[joints] = path[k_touch, joints]
-        worst = min(worst, float(d[k_open]))
+        worst = min(worst, d_open)
     return q_open, q_contact, worst
+
+
+def _at_grasp(cm: CollisionModel, qs: np.ndarray, obj: Obstacle, scene: list[Obstacle], prims):
+    """(object, scene) distances of the finger links ``prims`` for the candidate postures ``qs`` at the grasp."""
+    d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims).distance.min(axis=1)
+    free = (cm.obstacle_distances_batch(qs, list(scene), gradient=False, prims=prims).distance.min(axis=1)
+            if scene else np.full(len(qs), np.inf))
+    return d, free
+
+
+def _retreat_directions(normal: np.ndarray, centre_z: float, table_z: float, p: ApproachParams) -> list[np.ndarray]:
+    """Unit directions (object frame) the palm may back off along from the grasp, in order of preference: the
+    palm's normal reversed (turned up where the grasp centre would sink below ``p.table_margin`` over the
+    table), then halfway to straight up, then straight up (each only if it differs by RETREAT_MIN_TURN)."""
+    up = np.array([0.0, 0.0, 1.0])
+    back = -np.asarray(normal, float)
+    if centre_z + p.retreat * back[2] < table_z + p.table_margin:  # would run into the table: go up
+        back[2] = max(back[2], 0.0) + 1.0
+        back /= np.linalg.norm(back)
+    out = [back]
+    for d in (back + up, up):
+        if np.linalg.norm(d) < 1e-9:
+            continue
+        d = d / np.linalg.norm(d)
+        if all(np.degrees(np.arccos(np.clip(d @ o, -1.0, 1.0))) > RETREAT_MIN_TURN for o in out):
+            out.append(d)
+    return out
 
 
 def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle],
@@ -196,7 +261,6 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     closing = closing_direction(model)
     q_grasp = np.clip(q_plan[-1], model.lower, model.upper)
     fingers = _fingers(model, kin, closing)
-    q_open, q_contact, clear = _open_hand(model, cm, q_grasp, closing, fingers, obj, list(scene), params)
     # The approach line: the palm's normal at the grasp, the base-frame points mapped to the object frame.
     gc = model.config["grasp_center"]
     gl = model.link_index(gc["link"])
@@ -206,22 +270,34 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
                        jacobian=False)[0][0] @ rot.T + trans
     normal = pts[0] - pts[1]
     normal /= max(np.linalg.norm(normal), 1e-12)
-    back = -normal
-    if pts[0][2] + params.retreat * back[2] < table_z + params.table_margin:  # would run into the table: go up
-        back[2] = max(back[2], 0.0) + 1.0
-        back /= np.linalg.norm(back)
     # Three palm points (grasp centre and two off it) keep the palm's orientation along the line.
     links = np.array([gl, gl, gl])
     offs = np.asarray(gc["offset"], float) + PALM_SPREAD * np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     ref = kin.attached(q_grasp, links, offs, jacobian=False)[0][0] @ rot.T + trans
     # Tracked in LINE_SUBSTEPS times finer steps than the knots: each warm-started step then converges.
     steps = np.linspace(0.0, 1.0, (params.approach_knots - 1) * LINE_SUBSTEPS + 1)
-    targets = ref[None] + (steps[:, None, None] * params.retreat) * back[None, None, :]
+    hand = hand_joints(model, kin)
     fixed = np.full((len(steps), model.dof), np.nan)
-    hand = np.flatnonzero([not n.startswith("lwr4_") for n in model.actuated])
-    fixed[:, hand] = q_open[hand]
-    line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
-                 fixed=fixed)[::LINE_SUBSTEPS][::-1]
+    fixed[:, hand] = q_grasp[hand]  # the line moves the arm only: the palm's points do not depend on the fingers
+    moved = {name for _, names in fingers for name in names}
+    rigid = cm.prims_of([n for n in model.link_names if n not in moved])
+    best = None
+    for back in _retreat_directions(normal, pts[0][2], table_z, params):
+        targets = ref[None] + (steps[:, None, None] * params.retreat) * back[None, None, :]
+        line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
+                     fixed=fixed)[::LINE_SUBSTEPS][::-1]
+        q_open, q_contact, clear = _open_hand(model, cm, q_grasp, closing, fingers, obj, list(scene), params,
+                                              line_arm=line[::-1])
+        line[:, hand] = q_open[hand]
+        room = (cm.obstacle_distances_batch(line, list(scene), gradient=False, prims=rigid).distance.min()
+                if scene and len(rigid) else np.inf)
+        # how far the worse of the two falls short (>= 0: the line is clear for the open hand and the arm)
+        score = min(clear - params.clearance, room - params.scene_clearance)
+        if best is None or score > best[0]:
+            best = (score, back, line, q_open, q_contact, clear)
+        if score >= 0:
+            break
+    _, back, line, q_open, q_contact, clear = best
     q_pre = line[0]
     # The reach: the plan shifted (smoothly, from nothing at the start) to end at the pre-grasp.
     idx = np.unique(np.linspace(0, len(q_plan) - 1, params.reach_knots).round().astype(int))

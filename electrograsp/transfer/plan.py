@@ -33,6 +33,7 @@ from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
+from ._joints import arm_joints, finger_links, hand_joints, hand_links
 from .approach import ApproachParams, _smoothstep, execute_grasp
 from .baselines import fingertip_mapping
 from .correspondence import PointPair, point_pairs
@@ -47,8 +48,8 @@ from .grasp_pose import (
 )
 from .profiles import TransferProfile
 
-__all__ = ["Demonstration", "TransferPlan", "arm_joints", "encode_demonstration", "executed_trajectory", "load_plan",
-           "place_base", "plan_transfer", "rigid_links", "smooth_trajectory", "table_box",
+__all__ = ["Demonstration", "TransferPlan", "encode_demonstration", "executed_trajectory", "load_plan",
+           "place_base", "plan_transfer", "rigid_links", "scene_obstacle", "smooth_trajectory", "table_box",
            "table_obstacle"]
 
 log = logging.getLogger(__name__)
@@ -66,9 +67,11 @@ SMOOTH_KNOTS = 20
 #: The base never comes closer than this to the object's axis, horizontally [m]: beside the table
 #: (TABLE_EXTENTS), not on it.
 MIN_BASE_DISTANCE = 0.5
-#: The base stands at most this far from the human's final grasp centre, horizontally [m] (an LWR4 reaches
-#: ~0.79 m from its shoulder axis; beyond ~0.7 m the arm is stretched near its joint limits).
-MAX_BASE_REACH = 0.7
+#: The base stands at most this far from the human's final grasp centre, horizontally [m]. An LWR4 reaches
+#: ~0.79 m from its shoulder axis, but with its base at table height and 0.7 m off, a grasp 0.2 m over the
+#: table left the wrist (A6 at its 120 deg limit) in the table in every obstacle trial; 0.55 m gives the
+#: hand its orientations (electrostatic success 10 of 24 trials against 4 of 24 at 0.7 m, 3 seeds each).
+MAX_BASE_REACH = 0.55
 
 
 @dataclass(frozen=True)
@@ -96,11 +99,6 @@ def encode_demonstration(demo: Demonstration, field_, steps: int) -> tuple[Encod
     """The demonstration resampled to ``steps`` slices and encoded in ``field_``; returns (encoding, q)."""
     ts, qs = resample(demo.t, demo.q, steps)
     return encode(field_, demo.model(), qs, ts, object_from_base=demo.object_from_world()), qs
-
-
-def arm_joints(model: RobotModel) -> np.ndarray:
-    """Indices of the arm's actuated joints (the LWR4's, ``lwr4_*``) of a composed robot."""
-    return np.array([j for j, name in enumerate(model.actuated) if name.startswith("lwr4_")], dtype=int)
 
 
 def rigid_links(model: RobotModel) -> list[str]:
@@ -156,7 +154,7 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
 
     kin = Kinematics(model)
     links, offsets, targets = carry_targets(model, kin, human)
-    hand = np.array([j for j in range(model.dof) if j not in set(arm_joints(model).tolist())], dtype=int)
+    hand = hand_joints(model, kin)
     fixed = np.full((len(targets), model.dof), np.nan)
     fixed[:, hand] = model.home[hand]
     carry = track(model, kin, links, offsets, targets, np.array([1.0, 1.0]), model.home, base_pose=base, fixed=fixed)
@@ -182,8 +180,18 @@ def table_box(table_z: float) -> trimesh.Trimesh:
 
 def table_obstacle(table_z: float, base_from_object: np.ndarray) -> Obstacle:
     """The table of :func:`table_box` as an fcl box in the robot's base frame: a convex primitive, so a link
-    sinking into it has a signed distance (depth and direction), where fcl gives a mesh's only as -1 m."""
+    sinking into it has an exact signed distance (depth and direction), where a mesh's is an estimate."""
     return obstacle_box(TABLE_EXTENTS, np.asarray(base_from_object, float) @ _table_pose(table_z))
+
+
+def scene_obstacle(mesh: trimesh.Trimesh, base_from_object: np.ndarray) -> Obstacle:
+    """An obstacle given in the object frame, as the planner's (robot's base frame): a
+    ``trimesh.primitives.Box`` becomes an exact fcl box (an exact signed distance, also inside it), any other
+    mesh an fcl BVH (inside it, the broad phase's depth estimate: :meth:`.MeshBroadPhase.penetration`)."""
+    base_from_object = np.asarray(base_from_object, float)
+    if isinstance(mesh, trimesh.primitives.Box):
+        return obstacle_box(mesh.primitive.extents, base_from_object @ mesh.primitive.transform)
+    return obstacle_from_mesh(mesh, base_from_object)
 
 
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
@@ -194,7 +202,7 @@ def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh,
     of ``mesh``; meshes in the object frame), within the robot's limits times SMOOTH_SPEED, sampled every
     SMOOTH_CYCLE; returns (trajectory, execution)."""
     inv = np.linalg.inv(object_from_base)
-    scene = [*(obstacle_from_mesh(m, inv) for m in obstacles), table_obstacle(table_z, inv)]
+    scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table_z, inv)]
     ex = execute_grasp(model, q, obstacle_from_mesh(mesh, inv), base_pose=object_from_base, table_z=table_z,
                        scene=scene, params=params)
     return smooth(ex.q, Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE), ex
@@ -327,10 +335,11 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     """Plan ``demo`` for ``robot`` in ``field_`` (a baked field of the target object, object frame).
 
     ``object_mesh`` the target object (for collision; default the field's mesh); ``obstacles`` meshes in the
-    object frame; ``object_from_base`` the robot's base (default :func:`place_base`); ``human`` a ready
-    encoding (to transfer one demonstration onto another object: encode once in the demonstrated object's
-    field, plan in the new one's: its positions moved into the new object's frame by :meth:`.Encoding.moved`
-    and :func:`.encode.standing_frame`); ``world_from_object`` where the grasped object stands (default the
+    object frame (a ``trimesh.primitives.Box`` collides as an exact box, see :func:`scene_obstacle`);
+    ``object_from_base`` the robot's base (default :func:`place_base`); ``human`` a ready encoding (to
+    transfer one demonstration onto another object: encode once in the demonstrated object's field, plan in
+    the new one's: its positions moved into the new object's frame by :meth:`.Encoding.moved` and
+    :func:`.encode.standing_frame`); ``world_from_object`` where the grasped object stands (default the
     demonstrated object's pose); ``target`` the grasped object's name for the record.
     ``approach`` how the smoothed trajectory executes the planned grasp (:mod:`.approach`); ``grasp`` the solve
     of the grasp posture that AICO's motion is blended into (:mod:`.grasp_pose`).
@@ -367,12 +376,9 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                           name="coverage"))
     inv = np.linalg.inv(base)
 
-    def local(m: trimesh.Trimesh) -> Obstacle:
-        return obstacle_from_mesh(m, inv)
-
     if profile.collision > 0:
         rigid = rigid_links(model)
-        obj_obstacle = local(mesh)
+        obj_obstacle = obstacle_from_mesh(mesh, inv)
         # The hinge turns linear at half its distance: a deep penetration of the initial trajectory (the naive
         # transfer onto another object) costs ~1e3, not ~1e11, and does not drown the other tasks.
         obj = CollisionMap(model, [obj_obstacle], safe_distance=profile.safe_distance,
@@ -386,7 +392,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
-        scene = [*(local(m) for m in obstacles), table_obstacle(table, inv)]
+        scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table, inv)]
         obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
                            min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
         tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
@@ -400,9 +406,13 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                             collision=obj.cm)
         grasp_tasks.append(Task(room, rho=profile.collision, target=np.zeros(room.dim), final_only=True,
                                 name="fingers_room"))
-    if profile.collision > 0 and fingers and grasp.penetration > 0:
-        links_, offsets_ = link_samples(obj.cm, fingers)
-        sink = PenetrationMap(AttachedPotentialMap(kin, field_, links_, offsets_, base))
+    if profile.collision > 0 and grasp.penetration > 0:  # the palm's surface, the fingers' cores
+        segments = finger_links(model, kin)
+        palm_links = [n for n in hand_links(model, kin) if n not in set(segments)]
+        la, oa = link_samples(obj.cm, palm_links)
+        lb, ob = link_samples(obj.cm, segments, surface=False)
+        links_, offsets_ = np.concatenate([la, lb]), np.vstack([oa, ob])
+        sink = PenetrationMap(AttachedPotentialMap(kin, field_, links_, offsets_, base), grasp.penetration_allowance)
         grasp_tasks.append(Task(sink, rho=grasp.penetration, target=np.zeros(sink.dim), final_only=True,
                                 name="penetration"))
     tasks.append(Task(JointLimitMap(model), rho=profile.limits, target=np.zeros(model.dof), name="limits"))
