@@ -113,11 +113,15 @@ def perturbation(seed: int) -> np.ndarray:
     return t
 
 
+#: Where the obstacle stands on the line from the object's axis to the demonstrated start (fraction of it).
+OBSTACLE_AT = 0.65
+
+
 def obstacle_box(human_centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A box (extents [m], pose in the object frame) standing on the table across the demonstrated
-    approach, halfway between where the hand started and the object."""
+    approach, OBSTACLE_AT of the way from the object to where the hand started."""
     start = human_centre[0]
-    mid = 0.5 * start
+    mid = OBSTACLE_AT * start
     d = start[:2] / max(np.linalg.norm(start[:2]), 1e-9)
     ext = np.array([0.03, 0.22, 0.16])
     pose = np.eye(4)
@@ -179,11 +183,8 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     obstacles_world = []
     if exp.obstacle:
         ext, pose = obstacle_box(human.grasp_centre)
-        box = trimesh.creation.box(extents=ext)
-        box.apply_transform(pose)
-        obstacles_obj.append(box)
-        obstacles_world.append(Obstacle.box(ext, world_from_object @ pose) if hasattr(Obstacle, "box")
-                               else Obstacle(mesh=box.copy().apply_transform(world_from_object)))
+        obstacles_obj.append(trimesh.primitives.Box(extents=ext, transform=pose))  # an exact box to the planner
+        obstacles_world.append(Obstacle.box(ext, world_from_object @ pose))
     pairs = point_pairs(demo.model(), model, prof.kinds)
     info: dict = {}
     if method == "electrostatic":

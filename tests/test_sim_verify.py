@@ -111,6 +111,7 @@ def test_a_centric_grasp_holds_through_lift_hold_and_shake(good):
     assert good.reason == "ok"
     assert good.displacement < FAST.max_displacement and good.rotation_deg < FAST.max_rotation_deg
     assert len(good.contact_links) == 3  # the three fingers
+    assert set(good.closed_links) == set(good.contact_links)  # the grasp closed on it is the one that held
     assert abs(good.object_lift - FAST.lift_height) < LIFT_TOL
     assert not good.on_table and not good.collision.collided
     assert good.closing_stalled  # the cylinder, not the joint limits, stopped the fingers
@@ -130,6 +131,8 @@ def test_too_little_friction_slips(sdh, good):
     res = _run_sdh(sdh, _sdh_closed(sdh), params=dataclasses.replace(FAST, object_friction=low))
     assert not res.success
     assert res.displacement > FAST.max_displacement
+    assert len(res.closed_links) == 3  # it closed on the cylinder, then the cylinder slid out
+    assert res.contacts_kept or "3 did when the hand had closed" in res.reason
 
 
 def test_a_plan_that_never_closes_fails_the_lift(sdh):
@@ -137,7 +140,7 @@ def test_a_plan_that_never_closes_fails_the_lift(sdh):
     assert not res.success
     assert res.closing_joints == ()  # no joint moved in the plan, none is closed
     # The cylinder stays on the table while the palm rises by the lift height.
-    assert res.on_table and not res.contacts_kept
+    assert res.on_table and not res.contacts_kept and res.closed_links == ()
     assert abs(res.displacement - FAST.lift_height) < LIFT_TOL
     assert abs(res.object_lift) < LIFT_TOL
     assert "touches the table" in res.reason

@@ -272,6 +272,7 @@ class VerifyResult:
     closing_joints: tuple[str, ...]  # joints closed beyond the plan
     closing_time: float  # [s] length of the closing phase
     closing_stalled: bool  # the closing ended by a stall (the object blocks the fingers)
+    closed_links: tuple[str, ...]  # robot links touching the object when the closing ended (before the lift)
     lift_ik_error: float  # [m] largest residual of the lift IK (0 for a bare hand)
     object_collision: str  # collision shape of the object: "hull" or "vhacd"
     steps: int  # simulation steps
@@ -711,8 +712,8 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
             mu=min(p.object_friction * p.finger_friction, 10.0), on_table=True, object_lift=nan, collision=collision,
             tracking_error_max=err_max, tracking_error_rms=math.sqrt(err_sq / (n_app * n)),
             tracking_error_final=err_final, tracking_error_joint=model.actuated[err_joint], closing_joints=(),
-            closing_time=0.0, closing_stalled=False, lift_ik_error=nan, object_collision=sim.object_collision,
-            steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0)
+            closing_time=0.0, closing_stalled=False, closed_links=(), lift_ik_error=nan,
+            object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0)
 
     # 4. close
     closing = np.flatnonzero(direction != 0)
@@ -742,6 +743,8 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
             break
     closing_time = k * dt
     rel_close = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
+    closed_links = tuple(sorted({ct.link for ct in contacts_between(c, sim.robot.body, sim.obj, sim.link_names,
+                                                                     min_force=CONTACT_MIN_FORCE)}))
 
     # 5. lift, hold, shake
     rise, _phases = _rise_profile(p)
@@ -788,7 +791,8 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     if rot > p.max_rotation_deg:
         reasons.append(f"object turned {rot:.1f} deg relative to the palm (limit {p.max_rotation_deg:.1f} deg)")
     if not kept:
-        reasons.append(f"{len(links)} robot link(s) touch the object at the end (need {p.min_contact_links})")
+        reasons.append(f"{len(links)} robot link(s) touch the object at the end (need {p.min_contact_links}; "
+                       f"{len(closed_links)} did when the hand had closed)")
     if on_table:
         reasons.append("object still touches the table")
     if ik_err > LIFT_IK_TOL:
@@ -801,5 +805,5 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         object_lift=float(obj_end[2, 3] - obj_start[2, 3]), collision=collision, tracking_error_max=err_max,
         tracking_error_rms=math.sqrt(err_sq / (n_app * n)), tracking_error_final=err_final,
         tracking_error_joint=model.actuated[err_joint], closing_joints=tuple(model.actuated[i] for i in closing),
-        closing_time=closing_time, closing_stalled=stalled, lift_ik_error=ik_err,
+        closing_time=closing_time, closing_stalled=stalled, closed_links=closed_links, lift_ik_error=ik_err,
         object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0)
