@@ -435,6 +435,18 @@ class CollisionModel:
         checked = gap <= cutoff
         dist = gap.copy()
         points = np.stack([ca, cb], axis=2).copy()
+        # Mesh obstacles: which checked primitives' centres lie surely inside (one vectorised query per mesh).
+        inside = np.zeros(checked.shape, dtype=bool)
+        inverse = {}
+        if obstacles is not None:
+            for o, ob in enumerate(obstacles):
+                if ob.broad is None:
+                    continue
+                inverse[o] = np.linalg.inv(ob.pose)
+                kk, cc = np.nonzero(checked & (b_idx == o)[None, :])
+                if len(kk):
+                    local = ca[kk, cc] @ inverse[o][:3, :3].T + inverse[o][:3, 3]
+                    inside[kk, cc] = ob.broad.surely_inside(local)
         for k, p in zip(*np.nonzero(checked), strict=True):
             a, b = a_idx[p], b_idx[p]
             ta = prim_t[k, a]
@@ -449,10 +461,8 @@ class CollisionModel:
             broad = None if obstacles is None else obstacles[b].broad
             if broad is not None:  # a closed mesh: fcl has no depth (see MESH_TOUCH)
                 crossing = d <= MESH_TOUCH
-                inv = np.linalg.inv(obstacles[b].pose)
-                local = inv @ ta
-                if crossing or bool(broad.surely_inside(local[None, :3, 3])[0]):
-                    d, p1, p2 = broad.penetration(self.prims[a][1], local, crossing)
+                if crossing or inside[k, p]:
+                    d, p1, p2 = broad.penetration(self.prims[a][1], inverse[b] @ ta, crossing)
                     rot, off = obstacles[b].pose[:3, :3], obstacles[b].pose[:3, 3]
                     dist[k, p] = d
                     points[k, p] = (rot @ p1 + off, rot @ p2 + off)

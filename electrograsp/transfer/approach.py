@@ -46,6 +46,9 @@ LINE_SUBSTEPS = 4
 PALM_SPREAD = 0.05
 #: A fallback approach direction is tried only if it differs from those before by more than this [deg].
 RETREAT_MIN_TURN = 15.0
+#: Distances of the pre-shape search are exact up to this [m] (beyond: the bounding spheres' gap, a lower
+#: bound): well past every clearance asked.
+PRESHAPE_CUTOFF = 0.05
 #: Pre-shape candidates checked along the approach line per batch (smallest openings first).
 LINE_CHUNK = 16
 #: When no pre-shape clears everything, this many (the farthest from the object at the grasp) are compared
@@ -127,23 +130,27 @@ def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tu
     return out
 
 
-def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacle, scene: list[Obstacle],
-               p: ApproachParams, line_arm: np.ndarray | None = None):
-    """(q_open, q_contact, clearance): per finger the least opening (searched on a grid: its first closing joint
-    by one amount, the rest of its chain by another, since a finger beside the table may clear the object by
-    opening its distal joints but not its proximal one) clearing the object by ``p.clearance`` with its links
-    ``p.scene_clearance`` off the table and obstacles, at the grasp and at every posture of the approach line
-    ``line_arm (L, n)`` (its arm joints; the open fingers travel the whole line, and a finger wrapped behind
-    the object that clears it at the grasp can sweep through it on the way in); if none does both, the one
-    farthest from the object among those clear of the scene, else the one farthest from the scene.
-    ``q_contact``: the largest opening along the same path clearing the object only by ``p.contact_gap`` (at
-    most the planned grasp), at the grasp. ``clearance`` is the smallest finger-object distance of the
-    pre-shape over the line [m]."""
+@dataclass(frozen=True)
+class _FingerOpenings:
+    """One finger's pre-shape candidates: its closing ``joints``, the collision primitives ``prims`` of the links
+    they move, the candidate postures ``qs (G, n)``, their opening ``size (G,)`` [rad], and their finger-object
+    and finger-scene distances at the grasp ``d0``, ``free0 (G,)`` [m]."""
+
+    joints: np.ndarray
+    prims: np.ndarray
+    qs: np.ndarray
+    size: np.ndarray
+    d0: np.ndarray
+    free0: np.ndarray
+
+
+def _openings(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacle, scene: list[Obstacle],
+              p: ApproachParams) -> list[_FingerOpenings]:
+    """Per finger, the openings searched (a grid: its first closing joint by one amount, the rest of its chain by
+    another, since a finger beside the table may clear the object by opening its distal joints but not its
+    proximal one), measured at the grasp (whatever the approach line)."""
     alphas = np.linspace(0.0, p.open_span, p.open_samples)
-    q_open, q_contact = q_grasp.copy(), q_grasp.copy()
-    arm = arm_joints(model, cm.kin)
-    line_arm = q_grasp[None, :] if line_arm is None else np.asarray(line_arm, float)
-    worst = np.inf
+    out = []
     for joints, links in fingers:
         prims = cm.prims_of(links)
         first, rest = joints[:1], joints[1:]
@@ -153,57 +160,72 @@ def _open_hand(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstac
             qs[k, first] -= a * closing[first]
             qs[k, rest] -= b * closing[rest]
         qs = np.clip(qs, model.lower, model.upper)
+        d0, free0 = _distances(cm, qs, obj, scene, prims)
+        out.append(_FingerOpenings(joints, prims, qs, np.array([a + b for a, b in grid]), d0, free0))
+    return out
 
-        def clearances(cands: np.ndarray, prims=prims):
+
+def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpenings], obj: Obstacle,
+               scene: list[Obstacle], p: ApproachParams, line_arm: np.ndarray | None = None):
+    """(q_open, q_contact, clearance): per finger the least of its ``openings`` clearing the object by
+    ``p.clearance`` with its links ``p.scene_clearance`` off the table and obstacles, at the grasp and at every
+    posture of the approach line ``line_arm (L, n)`` (its arm joints; the open fingers travel the whole line,
+    and a finger wrapped behind the object that clears it at the grasp can sweep through it on the way in);
+    if none does both, the one farthest from the object among those clear of the scene, else the one farthest
+    from the scene. ``q_contact``: the largest opening along the same path clearing the object only by
+    ``p.contact_gap`` (at most the planned grasp), at the grasp. ``clearance`` is the smallest finger-object
+    distance of the pre-shape over the line [m]."""
+    q_open, q_contact = q_grasp.copy(), q_grasp.copy()
+    arm = arm_joints(model, cm.kin)
+    line_arm = q_grasp[None, :] if line_arm is None else np.asarray(line_arm, float)
+    worst = np.inf
+    for f in openings:
+        def clearances(cands: np.ndarray, f=f):
             """(object, scene) distances of the candidates' finger links, the least over the line."""
             along = np.repeat(cands[None], len(line_arm), axis=0)
             along[:, :, arm] = line_arm[:, None, arm]
-            flat = along.reshape(-1, model.dof)
-            d = cm.obstacle_distances_batch(flat, [obj], gradient=False, prims=prims).distance.min(axis=1)
-            free = (cm.obstacle_distances_batch(flat, list(scene), gradient=False, prims=prims).distance.min(axis=1)
-                    if scene else np.full(len(flat), np.inf))
+            d, free = _distances(cm, along.reshape(-1, model.dof), obj, scene, f.prims)
             return d.reshape(len(line_arm), -1).min(axis=0), free.reshape(len(line_arm), -1).min(axis=0)
 
-        # at the grasp first (cheap), then along the line for the smallest openings that pass there
-        d0, free0 = _at_grasp(cm, qs, obj, scene, prims)
-        size = np.array([a + b for a, b in grid])
-        passing = np.flatnonzero((d0 >= p.clearance) & (free0 >= p.scene_clearance))
-        passing = passing[np.argsort(size[passing], kind="stable")]
+        # the smallest openings that pass at the grasp, checked along the line in batches
+        passing = np.flatnonzero((f.d0 >= p.clearance) & (f.free0 >= p.scene_clearance))
+        passing = passing[np.argsort(f.size[passing], kind="stable")]
         k_open, d_open = -1, -np.inf
         for chunk in np.array_split(passing, max(1, int(np.ceil(len(passing) / LINE_CHUNK)))):
             if not len(chunk):
                 continue
-            d, free = clearances(qs[chunk])
+            d, free = clearances(f.qs[chunk])
             ok = np.flatnonzero((d >= p.clearance) & (free >= p.scene_clearance))
             if len(ok):
                 k_open, d_open = int(chunk[ok[0]]), float(d[ok[0]])
                 break
         if k_open < 0:  # nothing clears everything: the farthest from the object of those clear of the scene
-            cands = np.lexsort((-d0, free0 < p.scene_clearance))[:FALLBACK_CANDIDATES]  # scene-free, then farthest
-            d, free = clearances(qs[cands])
+            cands = np.lexsort((-f.d0, f.free0 < p.scene_clearance))[:FALLBACK_CANDIDATES]  # scene-free, farthest
+            d, free = clearances(f.qs[cands])
             if (free >= p.scene_clearance).any():
                 j = int(np.argmax(np.where(free >= p.scene_clearance, d, -np.inf)))
             else:
                 j = int(np.argmax(free))
             k_open, d_open = int(cands[j]), float(d[j])
         # closing back along the straight path from the pre-shape to the grasp, to contact_gap short
-        path = q_grasp[None, :] + np.linspace(1.0, 0.0, p.open_samples)[:, None] * (qs[k_open] - q_grasp)[None, :]
+        path = q_grasp[None, :] + np.linspace(1.0, 0.0, p.open_samples)[:, None] * (f.qs[k_open] - q_grasp)[None, :]
         path = np.clip(path, model.lower, model.upper)  # rounding must not step past a limit the ends sit on
-        dp = cm.obstacle_distances_batch(path, [obj], gradient=False, prims=prims).distance.min(axis=1)
+        dp = cm.obstacle_distances_batch(path, [obj], gradient=False, prims=f.prims).distance.min(axis=1)
         far = np.flatnonzero(dp >= p.contact_gap)
         k_touch = int(far[-1]) if len(far) and far[0] == 0 else 0
-        q_open[joints] = qs[k_open, joints]
-        q_contact[joints] = path[k_touch, joints]
+        q_open[f.joints] = f.qs[k_open, f.joints]
+        q_contact[f.joints] = path[k_touch, f.joints]
         worst = min(worst, d_open)
     return q_open, q_contact, worst
 
 
-def _at_grasp(cm: CollisionModel, qs: np.ndarray, obj: Obstacle, scene: list[Obstacle], prims):
-    """(object, scene) distances of the finger links ``prims`` for the candidate postures ``qs`` at the grasp."""
-    d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims).distance.min(axis=1)
-    free = (cm.obstacle_distances_batch(qs, list(scene), gradient=False, prims=prims).distance.min(axis=1)
-            if scene else np.full(len(qs), np.inf))
-    return d, free
+def _distances(cm: CollisionModel, qs: np.ndarray, obj: Obstacle, scene: list[Obstacle], prims):
+    """(object, scene) distances [m] of the links ``prims`` at the postures ``qs (G, n)``: exact up to
+    PRESHAPE_CUTOFF, lower bounds beyond (enough to tell a clearance)."""
+    d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims, cutoff=PRESHAPE_CUTOFF)
+    free = (cm.obstacle_distances_batch(qs, list(scene), gradient=False, prims=prims, cutoff=PRESHAPE_CUTOFF)
+            .distance.min(axis=1) if scene else np.full(len(qs), np.inf))
+    return d.distance.min(axis=1), free
 
 
 def _retreat_directions(normal: np.ndarray, centre_z: float, table_z: float, p: ApproachParams) -> list[np.ndarray]:
@@ -281,12 +303,13 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     fixed[:, hand] = q_grasp[hand]  # the line moves the arm only: the palm's points do not depend on the fingers
     moved = {name for _, names in fingers for name in names}
     rigid = cm.prims_of([n for n in model.link_names if n not in moved])
+    openings = _openings(model, cm, q_grasp, closing, fingers, obj, list(scene), params)
     best = None
     for back in _retreat_directions(normal, pts[0][2], table_z, params):
         targets = ref[None] + (steps[:, None, None] * params.retreat) * back[None, None, :]
         line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
                      fixed=fixed)[::LINE_SUBSTEPS][::-1]
-        q_open, q_contact, clear = _open_hand(model, cm, q_grasp, closing, fingers, obj, list(scene), params,
+        q_open, q_contact, clear = _open_hand(model, cm, q_grasp, openings, obj, list(scene), params,
                                               line_arm=line[::-1])
         line[:, hand] = q_open[hand]
         room = (cm.obstacle_distances_batch(line, list(scene), gradient=False, prims=rigid).distance.min()
