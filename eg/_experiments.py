@@ -12,8 +12,10 @@ Private to ``eg/`` (it loads sessions through :mod:`capture`, which the core nev
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +34,8 @@ BAKE_RESOLUTION, BAKE_RESOLUTION_QUICK = 48, 32
 SIM_DECIMATE = 4
 #: Methods compared.
 METHODS = ("electrostatic", "fingertip", "joint")
+#: Thread counts set to 1 in the trial workers' environment.
+WORKER_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
 @dataclass(frozen=True)
@@ -325,7 +329,7 @@ def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool 
             if progress:
                 progress(k + 1, len(jobs))
         return records
-    with mp.get_context("spawn").Pool(workers) as pool:
+    with _one_thread_per_worker(), mp.get_context("spawn").Pool(workers) as pool:
         for k, rec in enumerate(pool.imap(_worker, jobs)):
             records.append(rec)
             if progress:
@@ -333,11 +337,27 @@ def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool 
     return records
 
 
+@contextlib.contextmanager
+def _one_thread_per_worker():
+    """Spawned workers start with one BLAS/OpenMP/numba thread each (set in the environment they inherit, before
+    they import numpy): ``workers`` processes already fill the cores, and each one's threads on top of them
+    only contend (the parent's own settings are restored on exit)."""
+    saved = {k: os.environ.get(k) for k in WORKER_THREAD_VARS}
+    os.environ.update({k: "1" for k in WORKER_THREAD_VARS})
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def example_main(argv, experiments, doc: str, *, name: str) -> int:
     """The command line every experiment example shares: run, write ``report.md``/``report.json`` in ``-o``."""
     import argparse
     import datetime
-    import os
     import sys
 
     parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -368,6 +368,8 @@ class CollisionModel:
         point lies on a sphere, its point is rebuilt on the surface towards the other one."""
         rot, trans = t[:3, :3], t[:3, 3]
         d1 = _primitive_distance(g, rot.T @ (p1 - trans))
+        if d1 <= WITNESS_TOL:  # the usual case: fcl's first point is on the first object
+            return p1, p2
         d2 = _primitive_distance(g, rot.T @ (p2 - trans))
         if g.kind == "sphere" and min(d1, d2) > WITNESS_TOL and d > WITNESS_TOL:
             other = p1 if abs(d1 - d) <= abs(d2 - d) else p2

@@ -46,6 +46,8 @@ LINE_SUBSTEPS = 4
 PALM_SPREAD = 0.05
 #: A fallback approach direction is tried only if it differs from those before by more than this [deg].
 RETREAT_MIN_TURN = 15.0
+#: Postures on the straight path from the pre-shape back to the grasp where the closing's stop is looked for.
+CLOSE_PATH_SAMPLES = 25
 #: Distances of the pre-shape search are exact up to this [m] (beyond: the bounding spheres' gap, a lower
 #: bound): well past every clearance asked.
 PRESHAPE_CUTOFF = 0.05
@@ -64,7 +66,7 @@ class ApproachParams:
     contact_gap: float = 0.010  # [m] the executed closing stops this far short of the object
     retreat: float = 0.08  # [m] the pre-grasp's palm backs off this far along its normal
     open_span: float = 1.2  # [rad] largest opening of a closing joint searched (within its limits)
-    open_samples: int = 25  # openings searched, evenly in [0, open_span]
+    open_samples: int = 13  # openings searched per joint group, evenly in [0, open_span] (0.1 rad apart)
     scene_clearance: float = 0.008  # [m] the pre-shaped fingers stay this far off the table and obstacles
     table_margin: float = 0.03  # [m] the pre-grasp's grasp centre stays this far above the table top
     shift_by: float = 0.5  # the reach is the plan shifted by the retreat in full from this fraction on
@@ -208,7 +210,7 @@ def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpening
                 j = int(np.argmax(free))
             k_open, d_open = int(cands[j]), float(d[j])
         # closing back along the straight path from the pre-shape to the grasp, to contact_gap short
-        path = q_grasp[None, :] + np.linspace(1.0, 0.0, p.open_samples)[:, None] * (f.qs[k_open] - q_grasp)[None, :]
+        path = q_grasp[None, :] + np.linspace(1.0, 0.0, CLOSE_PATH_SAMPLES)[:, None] * (f.qs[k_open] - q_grasp)[None, :]
         path = np.clip(path, model.lower, model.upper)  # rounding must not step past a limit the ends sit on
         dp = cm.obstacle_distances_batch(path, [obj], gradient=False, prims=f.prims).distance.min(axis=1)
         far = np.flatnonzero(dp >= p.contact_gap)
