@@ -193,7 +193,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     info: dict = {}
     if method == "electrostatic":
         plan = plan_transfer(demo, model, fld, prof, object_mesh=mesh, obstacles=obstacles_obj,
-                             object_from_base=object_from_base, human=human)
+                             object_from_base=object_from_base, human=human, world_from_object=world_obj)
         q, sq = plan.q, plan.smooth_q
         info = plan.aico
     else:
@@ -203,7 +203,8 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
             q = joint_mapping(human, qh, demo.model(), model, object_from_base)
         else:
             raise ValueError(f"unknown method {method!r}")
-        sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj)[0].q)
+        sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj,
+                                            world_from_object=world_obj)[0].q)
     plan_s = time.perf_counter() - t0
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in pairs])

@@ -177,3 +177,20 @@ def test_scene_obstacle_is_an_exact_box_for_a_box_primitive():
             np.testing.assert_allclose(d_box[near], d_mesh[near], atol=1e-5)
         else:
             assert -0.2 < d_box.min() < -0.005 and d_mesh.min() < 0
+
+
+def test_the_planners_table_is_the_verifications_whatever_the_objects_yaw():
+    """Given where the object stands, the planner's table is the simulator's (``sim._scene.add_table``): axis-
+    aligned in the world, centred under the object, its top at the object's bottom; not turned with the object."""
+    import trimesh
+
+    from electrograsp.transfer.plan import TABLE_EXTENTS, _table_pose
+
+    world_from_object = trimesh.transformations.rotation_matrix(np.radians(15.0), [0, 0, 1])
+    world_from_object[:3, 3] = [0.31, -0.12, 0.05]  # the object's frame origin 5 cm over its bottom
+    table_z = -0.05  # the object's bottom, object frame
+    world = world_from_object @ _table_pose(table_z, world_from_object)
+    np.testing.assert_allclose(world[:3, :3], np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(world[:3, 3], [0.31, -0.12, -TABLE_EXTENTS[2] / 2], atol=1e-12)
+    # without the world pose: the table turns with the object (the object frame's own)
+    np.testing.assert_allclose(_table_pose(table_z)[:3, :3], np.eye(3))

@@ -165,23 +165,32 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
     return carry + blend * (grasp - carry[-1])
 
 
-def _table_pose(table_z: float) -> np.ndarray:
-    """Pose (4, 4) of the table box's centre in the object frame: its top at ``table_z``."""
+def _table_pose(table_z: float, world_from_object: np.ndarray | None = None) -> np.ndarray:
+    """Pose (4, 4) of the table box's centre in the object frame, its top at ``table_z`` (object frame): with
+    ``world_from_object (4, 4)``, the verification's table (axis-aligned in the world, centred under the
+    object's origin), else one aligned with the object frame."""
     pose = np.eye(4)
     pose[2, 3] = table_z - TABLE_EXTENTS[2] / 2.0
-    return pose
+    if world_from_object is None:
+        return pose
+    wfo = np.asarray(world_from_object, float)
+    world = np.eye(4)
+    world[:2, 3] = wfo[:2, 3]
+    world[2, 3] = (wfo @ [0.0, 0.0, table_z, 1.0])[2] - TABLE_EXTENTS[2] / 2.0
+    return np.linalg.inv(wfo) @ world
 
 
-def table_box(table_z: float) -> trimesh.Trimesh:
+def table_box(table_z: float, world_from_object: np.ndarray | None = None) -> trimesh.Trimesh:
     """The table the object stands on (object frame, top at ``table_z``): TABLE_EXTENTS centred under the
-    object, as the verification's."""
-    return trimesh.creation.box(extents=TABLE_EXTENTS, transform=_table_pose(table_z))
+    object, as the verification's (see :func:`_table_pose`)."""
+    return trimesh.creation.box(extents=TABLE_EXTENTS, transform=_table_pose(table_z, world_from_object))
 
 
-def table_obstacle(table_z: float, base_from_object: np.ndarray) -> Obstacle:
+def table_obstacle(table_z: float, base_from_object: np.ndarray,
+                   world_from_object: np.ndarray | None = None) -> Obstacle:
     """The table of :func:`table_box` as an fcl box in the robot's base frame: a convex primitive, so a link
     sinking into it has an exact signed distance (depth and direction), where a mesh's is an estimate."""
-    return obstacle_box(TABLE_EXTENTS, np.asarray(base_from_object, float) @ _table_pose(table_z))
+    return obstacle_box(TABLE_EXTENTS, np.asarray(base_from_object, float) @ _table_pose(table_z, world_from_object))
 
 
 def scene_obstacle(mesh: trimesh.Trimesh, base_from_object: np.ndarray) -> Obstacle:
@@ -196,13 +205,15 @@ def scene_obstacle(mesh: trimesh.Trimesh, base_from_object: np.ndarray) -> Obsta
 
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
                         table_z: float, obstacles: list[trimesh.Trimesh] = (),
-                        params: ApproachParams = ApproachParams()):  # noqa: B008 - frozen
+                        params: ApproachParams = ApproachParams(),  # noqa: B008 - frozen
+                        *, world_from_object: np.ndarray | None = None):
     """The ruckig trajectory that executes the grasp ``q (S, n)`` ends in (:func:`.approach.execute_grasp`:
     reach a pre-grasp around the table and ``obstacles``, approach along the palm normal, close to just short
     of ``mesh``; meshes in the object frame), within the robot's limits times SMOOTH_SPEED, sampled every
-    SMOOTH_CYCLE; returns (trajectory, execution)."""
+    SMOOTH_CYCLE; returns (trajectory, execution). ``world_from_object`` places the table as the
+    verification does (:func:`_table_pose`)."""
     inv = np.linalg.inv(object_from_base)
-    scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table_z, inv)]
+    scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table_z, inv, world_from_object)]
     ex = execute_grasp(model, q, obstacle_from_mesh(mesh, inv), base_pose=object_from_base, table_z=table_z,
                        scene=scene, params=params)
     return smooth(ex.q, Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE), ex
@@ -355,6 +366,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     mesh = object_mesh if object_mesh is not None else field_.obj.mesh if hasattr(field_, "obj") else field_.mesh
     # The grasped object stands on the table: its lowest point is the table top (object frame).
     table = float(np.asarray(mesh.bounds)[0, 2])
+    world = demo.world_from_object if world_from_object is None else np.asarray(world_from_object, float)
     base = place_base(model, human, table) if object_from_base is None else np.asarray(object_from_base, float)
     init = _naive_init(model, human, pairs, base, profile)
     kin = Kinematics(model)
@@ -392,7 +404,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
-        scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table, inv)]
+        scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table, inv, world)]
         obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
                            min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
         tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
@@ -432,7 +444,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                            "seconds": pose.seconds}}
     st = sq = None
     if smooth_plan:
-        traj, ex = executed_trajectory(model, q, mesh, base, table, obstacles, approach)
+        traj, ex = executed_trajectory(model, q, mesh, base, table, obstacles, approach, world_from_object=world)
         st, sq = np.asarray(traj.t), np.asarray(traj.q)
         aico["execution"] = {"finger_clearance_m": ex.finger_clearance, "knots": len(ex.q)}
     info = {"planning_s": time.perf_counter() - t0, "profile": asdict(profile)}
@@ -442,4 +454,4 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     target_name = target or getattr(getattr(field_, "obj", None), "name", None) or demo.object_name
     return TransferPlan(model.name, profile.name, demo.object_name, human.t, q, init, base, pairs, human, planned,
                         aico, st, sq, info, target_name, mesh,
-                        demo.world_from_object if world_from_object is None else np.asarray(world_from_object, float))
+                        None if world is None else np.asarray(world, float))
