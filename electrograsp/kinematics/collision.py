@@ -107,12 +107,7 @@ class MeshBroadPhase:
         where the point may be inside."""
         d, _ = self.tree.query(points)
         lb = d - self.cover
-        shape = np.array(self.inside.shape)
-        idx = np.rint((points - self.origin) / self.spacing).astype(int)
-        in_box = ((idx >= 0) & (idx < shape)).all(axis=1)
-        node_in = np.zeros(len(points), dtype=bool)
-        ib = idx[in_box]
-        node_in[in_box] = self.inside[ib[:, 0], ib[:, 1], ib[:, 2]]
+        in_box, node_in = self._nearest_node(points)
         half_diag = 0.5 * float(np.linalg.norm(self.spacing))
         sure_out = ~in_box | (~node_in & (lb > half_diag))
         return np.where(sure_out, lb, -np.inf)
@@ -120,13 +115,17 @@ class MeshBroadPhase:
     def is_inside(self, points: np.ndarray) -> np.ndarray:
         """(P,) bool: the grid node nearest each of ``points (P, 3)`` (obstacle frame) is inside the mesh
         (exact farther than half a cell diagonal from the surface)."""
+        return self._nearest_node(points)[1]
+
+    def _nearest_node(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(in the grid's box, the nearest node inside the mesh), each (P,) bool, for ``points (P, 3)``."""
         shape = np.array(self.inside.shape)
         idx = np.rint((points - self.origin) / self.spacing).astype(int)
         in_box = ((idx >= 0) & (idx < shape)).all(axis=1)
-        out = np.zeros(len(points), dtype=bool)
+        node_in = np.zeros(len(points), dtype=bool)
         ib = idx[in_box]
-        out[in_box] = self.inside[ib[:, 0], ib[:, 1], ib[:, 2]]
-        return out
+        node_in[in_box] = self.inside[ib[:, 0], ib[:, 1], ib[:, 2]]
+        return in_box, node_in
 
     def surely_inside(self, points: np.ndarray) -> np.ndarray:
         """(P,) bool: ``points (P, 3)`` (obstacle frame) certainly inside the mesh (their nearest grid node is,
