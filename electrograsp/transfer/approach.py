@@ -98,7 +98,7 @@ class Execution:
     reach ends, ``contact`` where the approach ends (the hand open at the grasp); the last knot is the
     closed-to-``contact_gap`` posture. ``q_open`` the pre-shape (n,), ``q_grasp`` the planned grasp (n,),
     ``retreat_direction (3,)`` the approach line's direction (unit, object frame),
-    ``finger_clearance`` the smallest finger-object distance at the pre-shape [m]."""
+    ``finger_clearance`` the smallest finger-object distance of the pre-shape along the line [m]."""
 
     q: np.ndarray
     pre_grasp: int
