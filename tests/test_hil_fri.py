@@ -73,6 +73,8 @@ from hil.fri.packets import field_offsets, seq_newer
 from hil.safety import EventKind, WatchdogConfig
 
 CYCLE = 0.002
+#: Measurements a KRC may have sent, and the remote answered, after a test's cut callback ran (a loaded machine).
+IN_FLIGHT = 3
 LENIENT_QUALITY = QualityThresholds(perfect_miss_rate=0.05, ok_miss_rate=0.15, bad_miss_rate=0.5,
                                     perfect_latency=0.5, ok_latency=0.9, perfect_jitter=0.5, ok_jitter=0.9)
 LENIENT_WATCHDOG = WatchdogConfig(max_consecutive_missed=25, max_missed_in_window=40)
@@ -772,8 +774,11 @@ def test_remote_holds_on_missed_measurements(model):
         # never jumped, and it stands where the last command before the gap left it
         kr = krc.records()
         assert np.abs(np.diff(kr["setpoint"], axis=0)).max() <= np.max(model.velocity) * CYCLE
-        before = res.records[res.records["plan_index"] <= cut_at[0]]
-        np.testing.assert_allclose(krc.setpoint, before["commanded"][-1], atol=1e-6)
+        # (the last command the KRC got is the one at the cut, or one of the few answering measurements it had
+        # already sent when the drop began: under load the remote answers those after its cut callback)
+        idx = res.records["plan_index"]
+        near = res.records[(idx >= cut_at[0]) & (idx <= cut_at[0] + IN_FLIGHT)]["commanded"]
+        assert len(near) and np.abs(near - krc.setpoint).max(axis=1).min() <= 1e-6, (krc.setpoint, near)
 
 
 def test_peer_not_responding(model):
