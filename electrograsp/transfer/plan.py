@@ -203,6 +203,13 @@ def scene_obstacle(mesh: trimesh.Trimesh, base_from_object: np.ndarray) -> Obsta
     return obstacle_from_mesh(mesh, base_from_object)
 
 
+def _scene(obstacles, base_from_object: np.ndarray, table_z: float,
+           world_from_object: np.ndarray | None) -> list[Obstacle]:
+    """The obstacles (object frame, see :func:`scene_obstacle`) and the table, in the robot's base frame."""
+    return [*(scene_obstacle(m, base_from_object) for m in obstacles),
+            table_obstacle(table_z, base_from_object, world_from_object)]
+
+
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
                         table_z: float, obstacles: list[trimesh.Trimesh] = (),
                         params: ApproachParams = ApproachParams(),  # noqa: B008 - frozen
@@ -213,7 +220,7 @@ def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh,
     SMOOTH_CYCLE; returns (trajectory, execution). ``world_from_object`` places the table as the
     verification does (:func:`_table_pose`)."""
     inv = np.linalg.inv(object_from_base)
-    scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table_z, inv, world_from_object)]
+    scene = _scene(obstacles, inv, table_z, world_from_object)
     ex = execute_grasp(model, q, obstacle_from_mesh(mesh, inv), base_pose=object_from_base, table_z=table_z,
                        scene=scene, params=params)
     return smooth(ex.q, Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE), ex
@@ -404,7 +411,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
-        scene = [*(scene_obstacle(m, inv) for m in obstacles), table_obstacle(table, inv, world)]
+        scene = _scene(obstacles, inv, table, world)
         obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
                            min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
         tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
