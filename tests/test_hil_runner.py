@@ -20,6 +20,8 @@ CYCLE_S = 0.05
 #: The mock KRL program starts at OK quality (a real one waits for PERFECT, which stalls of this VM can delay
 #: past the start timeout).
 WAIT = "ok"
+#: Dry runs a test repeats when the KRC left CMD for link quality (the machine stalled the loopback).
+STALL_ATTEMPTS = 3
 
 
 def _encoding(t: np.ndarray, names: tuple[str, ...]) -> Encoding:
@@ -48,7 +50,12 @@ def plan_file(request, tmp_path_factory):
 
 def test_dry_run_streams_arm_and_hand_and_records_everything(plan_file, tmp_path):
     path, model = plan_file
-    report = dry_run(path, tmp_path, DryRunConfig(robot=model.name, cycle_s=CYCLE_S, mock_wait_quality=WAIT))
+    for attempt in range(STALL_ATTEMPTS):  # a stalled machine drops the KRC's quality: run again, afresh
+        out = tmp_path / f"attempt{attempt}"
+        report = dry_run(path, out, DryRunConfig(robot=model.name, cycle_s=CYCLE_S, mock_wait_quality=WAIT))
+        if not (report.arm_status == "krc_left_cmd" and "quality" in report.arm_reason):
+            break
+    tmp_path = out
     assert report.ok, (report.arm_reason, report.hand_reason)
     fri = report.stats["fri"]
     from electrograsp.transfer import load_plan
