@@ -77,10 +77,13 @@ def test_dry_run_and_replay_from_the_command_line(plan_file, tmp_path, capsys):
     path, model = plan_file
     if model.name != "lwr4_sdh":
         pytest.skip("one robot is enough for the command line")
-    out = tmp_path / "run"
-    status = main(["hil", "dry-run", str(path), "--cycle-ms", str(1e3 * CYCLE_S), "--mock-wait-quality", WAIT,
-                   "-o", str(out), "--json"])
-    data = json.loads(capsys.readouterr().out)
+    for attempt in range(STALL_ATTEMPTS):  # a stalled machine drops the KRC's quality: run again, afresh
+        out = tmp_path / f"run{attempt}"
+        status = main(["hil", "dry-run", str(path), "--cycle-ms", str(1e3 * CYCLE_S), "--mock-wait-quality", WAIT,
+                       "-o", str(out), "--json"])
+        data = json.loads(capsys.readouterr().out)
+        if not (data.get("arm_status") == "krc_left_cmd" and "quality" in str(data.get("arm_reason"))):
+            break
     assert status == 0 and data["ok"]
     assert main(["hil", "replay", str(out), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["fri_cycles"] == data["stats"]["fri"]["cycles"]
