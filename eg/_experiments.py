@@ -155,6 +155,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         standing_frame,
     )
     from electrograsp.transfer.plan import SMOOTH_CYCLE, _angle, executed_trajectory
+    from electrograsp.transfer.scene import planning_scene
 
     t0 = time.perf_counter()
     session = ctx.session(exp.session)
@@ -175,14 +176,6 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     human = human.moved(target_from_session)
     world_from_object = demo.world_from_object @ np.linalg.inv(target_from_session)
     table = (np.linalg.inv(world_from_object) @ np.array([0.0, 0.0, 0.0, 1.0]))[2]
-    base_nominal = place_base(model, human, table)  # object_from_base for the nominal object pose
-    base_world = world_from_object @ base_nominal
-    # The object moved on the table (about its own vertical axis): the robot stays.
-    delta = perturbation(seed)
-    world_obj = world_from_object.copy()
-    world_obj[:3, :3] = delta[:3, :3] @ world_obj[:3, :3]
-    world_obj[:2, 3] += delta[:2, 3]
-    object_from_base = np.linalg.inv(world_obj) @ base_world
     obstacles_obj = []
     obstacles_world = []
     if exp.obstacle:
@@ -190,6 +183,16 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         obstacles_obj.append(trimesh.primitives.Box(extents=ext, transform=pose))  # an exact box to the planner
         obstacles_world.append(Obstacle.box(ext, world_from_object @ pose))
     pairs = point_pairs(demo.model(), model, prof.kinds)
+    # The base is placed for the nominal object pose, around the table and the obstacles standing there.
+    base_nominal = place_base(model, human, table, pairs, scene_at=lambda b: planning_scene(
+        obstacles_obj, np.linalg.inv(b), table, world_from_object))
+    base_world = world_from_object @ base_nominal
+    # The object moved on the table (about its own vertical axis): the robot stays.
+    delta = perturbation(seed)
+    world_obj = world_from_object.copy()
+    world_obj[:3, :3] = delta[:3, :3] @ world_obj[:3, :3]
+    world_obj[:2, 3] += delta[:2, 3]
+    object_from_base = np.linalg.inv(world_obj) @ base_world
     info: dict = {}
     if method == "electrostatic":
         plan = plan_transfer(demo, model, fld, prof, object_mesh=mesh, obstacles=obstacles_obj,

@@ -133,7 +133,7 @@ def test_standing_frame_levels_the_bottoms_and_moved_round_trips():
 def test_table_obstacle_is_the_table_box_with_a_depth_in_penetration():
     """The table as an fcl box: the same distances as its mesh where the robot is clear of it, and the exact
     (negative, finite) depth where a link sinks in (the mesh's is an estimate, see test_kinematics)."""
-    from electrograsp.transfer.plan import table_obstacle
+    from electrograsp.transfer.scene import table_obstacle
 
     model = robots.load("lwr4_sdh")
     cm = CollisionModel(model, Kinematics(model))
@@ -154,7 +154,7 @@ def test_scene_obstacle_is_an_exact_box_for_a_box_primitive():
     a mesh where the robot is clear, and a link inside it gets a depth; other meshes stay meshes."""
     import trimesh
 
-    from electrograsp.transfer.plan import scene_obstacle
+    from electrograsp.transfer.scene import scene_obstacle
 
     model = robots.load("lwr4_sdh")
     cm = CollisionModel(model, Kinematics(model))
@@ -184,7 +184,7 @@ def test_the_planners_table_is_the_verifications_whatever_the_objects_yaw():
     aligned in the world, centred under the object, its top at the object's bottom; not turned with the object."""
     import trimesh
 
-    from electrograsp.transfer.plan import TABLE_EXTENTS, _table_pose
+    from electrograsp.transfer.scene import TABLE_EXTENTS, _table_pose
 
     world_from_object = trimesh.transformations.rotation_matrix(np.radians(15.0), [0, 0, 1])
     world_from_object[:3, 3] = [0.31, -0.12, 0.05]  # the object's frame origin 5 cm over its bottom
@@ -194,3 +194,4 @@ def test_the_planners_table_is_the_verifications_whatever_the_objects_yaw():
     np.testing.assert_allclose(world[:3, 3], [0.31, -0.12, -TABLE_EXTENTS[2] / 2], atol=1e-12)
     # without the world pose: the table turns with the object (the object frame's own)
     np.testing.assert_allclose(_table_pose(table_z)[:3, :3], np.eye(3))
+

@@ -24,7 +24,9 @@ from electrograsp.transfer import (
     profile,
     standing_frame,
 )
-from electrograsp.transfer.plan import MAX_BASE_REACH, MIN_BASE_DISTANCE, _angle
+from electrograsp.transfer.placement import BasePlacement, placement_cost
+from electrograsp.transfer.plan import _angle
+from electrograsp.transfer.scene import planning_scene
 
 T = 30  # AICO steps of the test transfers (the demos use 100)
 
@@ -67,23 +69,57 @@ def test_encoding_is_the_fields_coordinates_at_the_hands_points(demo, sphere_fie
     assert np.abs(enc.uvp[..., 2][outside] - 0.04 / r[outside]).max() < 2e-2
 
 
-def test_base_is_placed_on_the_table_behind_the_hands_start(demo, sphere_field):
+def _home_centre(model):
+    gc = model.config["grasp_center"]
+    return Kinematics(model).attached(model.home, [model.link_index(gc["link"])], [gc["offset"]],
+                                      jacobian=False)[0][0, 0]
+
+
+def test_base_is_placed_on_the_table_facing_the_object_on_the_search_grid(demo, sphere_field):
     enc, _ = encode_demonstration(demo, sphere_field, 11)
     model = robots.load("lwr4_sdh")
     table = (demo.object_from_world() @ np.array([0, 0, 0, 1.0]))[2]
-    base = place_base(model, enc, table)
+    params = BasePlacement()
+    base = place_base(model, enc, table, params=params)
     assert np.isclose(base[2, 3], table) and np.allclose(base[:3, :3] @ base[:3, :3].T, np.eye(3))
-    gc = model.config["grasp_center"]
-    c = Kinematics(model).attached(model.home, [model.link_index(gc["link"])], [gc["offset"]], jacobian=False)[0][0, 0]
-    c_obj = base[:3, :3] @ c + base[:3, 3]
-    reach = np.linalg.norm(base[:2, 3] - enc.grasp_centre[-1, :2])
-    assert reach <= MAX_BASE_REACH + 1e-9 and np.linalg.norm(base[:2, 3]) >= MIN_BASE_DISTANCE - 1e-9
-    # The home grasp centre faces the object along the human's approach (final to start, horizontally).
-    approach = enc.grasp_centre[0, :2] - enc.grasp_centre[-1, :2]
-    towards = c_obj[:2] - base[:2, 3]
-    assert towards @ -approach / np.linalg.norm(towards) / np.linalg.norm(approach) > 1 - 1e-9
-    if reach < MAX_BASE_REACH - 1e-9 and np.linalg.norm(base[:2, 3]) > MIN_BASE_DISTANCE + 1e-9:
-        assert np.allclose(c_obj[:2], enc.grasp_centre[0, :2], atol=1e-9)  # neither bound moved it
+    assert np.allclose(base[:3, 2], [0, 0, 1])  # upright: a yaw only
+    assert np.linalg.norm(base[:2, 3]) >= params.min_distance - 1e-9
+    end = enc.grasp_centre[-1, :2]
+    reach = np.linalg.norm(base[:2, 3] - end)
+    assert np.isclose(reach, params.reaches, atol=1e-9).any()
+    # The bearing about the grasp centre, from the direction the human came from, is one of the grid's.
+    back = enc.grasp_centre[0, :2] - end
+    way = (base[:2, 3] - end) / reach
+    bearing = np.degrees(np.arctan2(back[0] * way[1] - back[1] * way[0], back @ way))
+    assert np.isclose(bearing, params.bearings_deg, atol=1e-6).any()
+    # The home grasp centre lies from the base towards the object's grasp centre.
+    towards = (base[:3, :3] @ _home_centre(model))[:2]
+    assert towards @ -way / np.linalg.norm(towards) > 1 - 1e-9
+
+
+def test_base_placement_keeps_the_naive_grasp_off_the_limits_and_the_table(demo, sphere_field):
+    """The chosen base costs least over the whole grid (the grid's cost recomputed here), and costs less than
+    one too close to the grasp (0.5 m, where the LWR4's elbow folds towards its limit)."""
+    enc, _ = encode_demonstration(demo, sphere_field, 11)
+    model = robots.load("lwr4_sdh")
+    table = (demo.object_from_world() @ np.array([0, 0, 0, 1.0]))[2]
+    pairs = point_pairs(demo.model(), model)
+    world = demo.world_from_object
+
+    def scene(b):
+        return planning_scene([], np.linalg.inv(b), table, world)
+
+    params = BasePlacement(preference=0.0)
+    base = place_base(model, enc, table, pairs, scene_at=scene, params=params)
+    chosen = placement_cost(model, enc, pairs, base, scene(base), params)
+    for reach in params.reaches:
+        for bearing in params.bearings_deg:
+            grid = BasePlacement(reaches=(reach,), bearings_deg=(bearing,), preference=0.0)
+            other = place_base(model, enc, table, pairs, scene_at=scene, params=grid)
+            if not np.isclose(np.linalg.norm(other[:2, 3] - enc.grasp_centre[-1, :2]), reach):
+                continue  # inside min_distance: not a candidate
+            assert chosen["total"] <= placement_cost(model, enc, pairs, other, scene(other), params)["total"] + 1e-9
+    assert chosen["limits"] < 0.5 and chosen["clearance"] < 0.5  # within the margins, nearly
 
 
 def test_a_short_transfer_reaches_the_human_coordinates_and_round_trips(demo, sphere_field, tmp_path):

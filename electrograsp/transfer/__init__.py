@@ -2,7 +2,8 @@
 
 - :mod:`.encode` electric coordinates and coverage of a motion; :mod:`.correspondence` which robot point
   takes which human point's targets; :mod:`.profiles` named weight profiles (grasp styles);
-  :mod:`.plan` the transfer itself (base placement, AICO, ruckig); :mod:`.baselines` joint-to-joint and
+  :mod:`.plan` the transfer itself (AICO, ruckig); :mod:`.placement` where the robot's base stands;
+  :mod:`.scene` the table and obstacles as the planner sees them; :mod:`.baselines` joint-to-joint and
   fingertip-position mappings (the paper's section II-B), the latter also the naive initialisation;
   :mod:`.approach` how a planned grasp is executed (pre-shape, collision-free reach to a pre-grasp, straight
   approach along the palm normal, closing to just short of the object); :mod:`.grasp_pose` the grasp posture
@@ -18,20 +19,20 @@ from .baselines import JOINT_MAPS, closing_direction, fingertip_mapping, joint_m
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample, standing_frame
 from .grasp_pose import GraspPose, GraspPoseParams, solve_grasp_pose
+from .placement import BasePlacement, place_base
 from .plan import (
     Demonstration,
     TransferPlan,
     encode_demonstration,
     executed_trajectory,
     load_plan,
-    place_base,
     plan_transfer,
     rigid_links,
 )
 from .profiles import PROFILES, TransferProfile, profile
 
-__all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "Demonstration", "Encoding", "Execution", "GraspPose",
-           "GraspPoseParams", "PointPair", "TransferPlan", "TransferProfile", "arm_joints", "closing_direction",
-           "encode", "encode_demonstration", "execute_grasp", "executed_trajectory", "fingertip_mapping",
-           "hand_joints", "joint_mapping", "load_plan", "place_base", "plan_transfer", "point_pairs", "profile",
-           "resample", "rigid_links", "solve_grasp_pose", "standing_frame"]
+__all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "BasePlacement", "Demonstration", "Encoding", "Execution",
+           "GraspPose", "GraspPoseParams", "PointPair", "TransferPlan", "TransferProfile", "arm_joints",
+           "closing_direction", "encode", "encode_demonstration", "execute_grasp", "executed_trajectory",
+           "fingertip_mapping", "hand_joints", "joint_mapping", "load_plan", "place_base", "plan_transfer",
+           "point_pairs", "profile", "resample", "rigid_links", "solve_grasp_pose", "standing_frame"]

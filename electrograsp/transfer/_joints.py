@@ -12,7 +12,7 @@ import numpy as np
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 
-__all__ = ["arm_joints", "finger_links", "hand_joints", "hand_links"]
+__all__ = ["arm_joints", "finger_links", "hand_joints", "hand_links", "rigid_links"]
 
 
 def arm_joints(model: RobotModel, kinematics: Kinematics | None = None) -> np.ndarray:
@@ -50,3 +50,12 @@ def finger_links(model: RobotModel, kinematics: Kinematics | None = None) -> lis
     cols = [model.joint_names.index(model.actuated[j]) for j in np.flatnonzero(closing)]
     moved = kin.ancestors[:, cols].any(axis=1) if cols else np.zeros(len(model.link_names), bool)
     return [name for name, m in zip(model.link_names, moved, strict=True) if m]
+
+
+def rigid_links(model: RobotModel) -> list[str]:
+    """Links no hand joint moves: the arm and the palm (collision with the object applies to them)."""
+    kin = Kinematics(model)
+    arm = {model.actuated[j] for j in arm_joints(model)}
+    hand_cols = [j for j, name in enumerate(model.joint_names) if name not in arm]
+    moved = kin.ancestors[:, hand_cols].any(axis=1) if hand_cols else np.zeros(len(model.link_names), bool)
+    return [name for name, m in zip(model.link_names, moved, strict=True) if not m]

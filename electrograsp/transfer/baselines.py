@@ -23,7 +23,7 @@ from ._joints import hand_joints
 from .correspondence import PointPair
 from .encode import Encoding
 
-__all__ = ["JOINT_MAPS", "closing_direction", "closing_signs", "fingertip_mapping", "joint_mapping"]
+__all__ = ["JOINT_MAPS", "closing_direction", "closing_signs", "fingertip_mapping", "joint_mapping", "naive_transfer"]
 
 #: A hand joint whose motion changes the fingertips' distance to the grasp centre by less than this
 #: fraction of how far it moves them is a spreading joint (knuckle, abduction): it does not close.
@@ -31,6 +31,8 @@ SPREAD_RATIO = 0.3
 
 #: Weight of the grasp centre against a fingertip in the tracking [-].
 CENTRE_WEIGHT = 0.5
+#: Weight of the palm centre (held where the carry put it) in the naive transfer's grasp.
+PALM_WEIGHT = 1.0
 #: The palm normal enters as a point this far from the grasp centre along it [m].
 NORMAL_LEVER = 0.05
 
@@ -122,6 +124,31 @@ def carry_targets(robot: RobotModel, kin: Kinematics, human: Encoding) -> tuple[
     c_r = kin.attached(robot.home, [gl, pl], [go, po], jacobian=False)[0][0]
     depth = float(np.linalg.norm(c_r[0] - c_r[1]))
     return np.array([gl, pl]), np.vstack([go, po]), np.stack([gc_h, gc_h - depth * n_h], axis=1)
+
+
+def naive_transfer(robot: RobotModel, human: Encoding, pairs: tuple[PointPair, ...],
+                   base_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(carry (S, n), grasp (n,)): the arm carries the grasp centre and the palm's normal along the human's
+    (:func:`carry_targets`) with the hand at home (open), from home; the grasp is the fingertip mapping's at
+    the human's last slice, started from the carry's end."""
+    kin = Kinematics(robot)
+    links, offsets, targets = carry_targets(robot, kin, human)
+    fixed = np.full((len(targets), robot.dof), np.nan)
+    hand = hand_joints(robot, kin)
+    fixed[:, hand] = robot.home[hand]
+    carry = track(robot, kin, links, offsets, targets, np.array([1.0, 1.0]), robot.home, base_pose=base_pose,
+                  fixed=fixed)
+    # The fingertips onto the human's, the palm held where the carry brought it: fingertips alone (a few cm
+    # apart in a pinch) leave the hand's orientation free, and it swings the palm under them.
+    last = human.slices(slice(-1, None))
+    gl, go = _grasp_centre(robot)
+    t_links = np.r_[[kin.point_links[robot.point_index(p.robot)] for p in pairs], links]
+    t_offsets = np.vstack([[kin.point_offsets[robot.point_index(p.robot)] for p in pairs], offsets])
+    tips = last.points[:, [human.point_names.index(p.human) for p in pairs]]
+    t_targets = np.concatenate([tips, targets[-1:]], axis=1)
+    weights = np.r_[np.ones(len(pairs)), CENTRE_WEIGHT, PALM_WEIGHT]
+    grasp = track(robot, kin, t_links, t_offsets, t_targets, weights, carry[-1], base_pose=base_pose)[0]
+    return carry, grasp
 
 
 def closing_direction(robot: RobotModel, joints: list[str] | None = None) -> np.ndarray:

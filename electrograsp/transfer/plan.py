@@ -2,8 +2,8 @@
 
 1. The demonstration (human joints over time, the object's pose) is resampled to T + 1 slices and
    encoded (:mod:`.encode`): electric coordinates of the interaction points and the proxy's coverage.
-2. The robot's base is placed (:func:`place_base`) so that its home grasp centre starts where the human's
-   did, its base on the table plane, facing the object along the human's approach.
+2. The robot's base is placed (:func:`.placement.place_base`) on the table plane, facing the object from
+   behind the human's approach, where the naive grasp is comfortable for the arm (off its limits and the table).
 3. The robot's points take the targets of their human partners (:mod:`.correspondence`); weights from a
    :class:`~.profiles.TransferProfile`; the naive transfer (fingertips at the human's fingertip positions,
    :func:`~.baselines.fingertip_mapping`) initialises AICO.
@@ -28,14 +28,13 @@ from .. import robots
 from .._cache import atomic_write_bytes
 from ..errors import InvalidInputError
 from ..kinematics import Kinematics, obstacle_from_mesh
-from ..kinematics.collision import Obstacle, obstacle_box
 from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
-from ._joints import arm_joints, finger_links, hand_joints, hand_links
+from ._joints import finger_links, hand_links, rigid_links
 from .approach import ApproachParams, _smoothstep, execute_grasp
-from .baselines import fingertip_mapping
+from .baselines import naive_transfer
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
 from .grasp_pose import (
@@ -46,10 +45,12 @@ from .grasp_pose import (
     link_samples,
     solve_grasp_pose,
 )
+from .placement import place_base
 from .profiles import TransferProfile
+from .scene import TABLE_EXTENTS, _table_pose, planning_scene, scene_obstacle, table_box, table_obstacle  # noqa: F401 - re-exported
 
 __all__ = ["Demonstration", "TransferPlan", "encode_demonstration", "executed_trajectory", "load_plan",
-           "place_base", "plan_transfer", "rigid_links", "scene_obstacle", "smooth_trajectory", "table_box",
+           "plan_transfer", "rigid_links", "scene_obstacle", "smooth_trajectory", "table_box",
            "table_obstacle"]
 
 log = logging.getLogger(__name__)
@@ -59,19 +60,8 @@ log = logging.getLogger(__name__)
 SMOOTH_SPEED = 1.0
 #: Sampling period of the smoothed plan [s] (the FRI cycle; the hands are sampled from it).
 SMOOTH_CYCLE = 0.001
-#: The table under the object (extents [m], top at the table height): an obstacle of every plan, the same
-#: box the PyBullet verification stands the object on.
-TABLE_EXTENTS = (0.8, 0.8, 0.04)
 #: Knots of the smoothed plan (AICO slices kept, evenly spaced, the last always).
 SMOOTH_KNOTS = 20
-#: The base never comes closer than this to the object's axis, horizontally [m]: beside the table
-#: (TABLE_EXTENTS), not on it.
-MIN_BASE_DISTANCE = 0.5
-#: The base stands at most this far from the human's final grasp centre, horizontally [m]. An LWR4 reaches
-#: ~0.79 m from its shoulder axis, but with its base at table height and 0.7 m off, a grasp 0.2 m over the
-#: table left the wrist (A6 at its 120 deg limit) in the table in every obstacle trial; 0.55 m gives the
-#: hand its orientations (electrostatic success 10 of 24 trials against 4 of 24 at 0.7 m, 3 seeds each).
-MAX_BASE_REACH = 0.55
 
 
 @dataclass(frozen=True)
@@ -101,113 +91,14 @@ def encode_demonstration(demo: Demonstration, field_, steps: int) -> tuple[Encod
     return encode(field_, demo.model(), qs, ts, object_from_base=demo.object_from_world()), qs
 
 
-def rigid_links(model: RobotModel) -> list[str]:
-    """Links no hand joint moves: the arm and the palm (collision with the object applies to them)."""
-    kin = Kinematics(model)
-    arm = {model.actuated[j] for j in arm_joints(model)}
-    hand_cols = [j for j, name in enumerate(model.joint_names) if name not in arm]
-    moved = kin.ancestors[:, hand_cols].any(axis=1) if hand_cols else np.zeros(len(model.link_names), bool)
-    return [name for name, m in zip(model.link_names, moved, strict=True) if not m]
-
-
-def _rot_z(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def place_base(robot: RobotModel, human: Encoding, table_height: float) -> np.ndarray:
-    """``object_from_base (4, 4)``: yaw about z so the home grasp centre lies towards the object from the base
-    along the human's approach, the base on the table plane (object-frame z = ``table_height``), and the
-    home grasp centre over the human's start (horizontally): the robot starts where the human did, so the
-    naive transfer follows the human's path from home. The base stays between MIN_BASE_DISTANCE from the
-    object's axis and MAX_BASE_REACH from the human's final grasp centre (horizontally; a long reach
-    stretches the arm to its limits)."""
-    kin = Kinematics(robot)
-    gc = robot.config["grasp_center"]
-    c = kin.attached(robot.home, [robot.link_index(gc["link"])], [gc["offset"]], jacobian=False)[0][0, 0]
-    start, end = human.grasp_centre[0], human.grasp_centre[-1]
-    d = (start - end)[:2]
-    if np.linalg.norm(d) < 1e-6:
-        d = start[:2]
-    d = d / max(np.linalg.norm(d), 1e-12)
-    e = c[:2] / max(np.linalg.norm(c[:2]), 1e-12)
-    # R(yaw) e = -d: the base sits behind the hand, on the far side from the object.
-    yaw = np.arctan2(-d[1], -d[0]) - np.arctan2(e[1], e[0])
-    rot = _rot_z(yaw)
-    base = np.eye(4)
-    base[:3, :3] = rot
-    xy = start[:2] - (rot @ c)[:2]
-    reach = xy - end[:2]
-    if np.linalg.norm(reach) > MAX_BASE_REACH:
-        xy = end[:2] + reach / np.linalg.norm(reach) * MAX_BASE_REACH
-    if np.linalg.norm(xy) < MIN_BASE_DISTANCE:
-        xy = xy / max(np.linalg.norm(xy), 1e-12) * MIN_BASE_DISTANCE
-    base[:3, 3] = [xy[0], xy[1], table_height]
-    return base
-
-
 def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, profile: TransferProfile) -> np.ndarray:
-    """The initial trajectory: the arm carries the grasp centre and the palm's normal along the human's with
-    the hand open, and the grasp at the end is the fingertip mapping's (started from there)."""
-    from ._ik import track
-    from .baselines import carry_targets
-
-    kin = Kinematics(model)
-    links, offsets, targets = carry_targets(model, kin, human)
-    hand = hand_joints(model, kin)
-    fixed = np.full((len(targets), model.dof), np.nan)
-    fixed[:, hand] = model.home[hand]
-    carry = track(model, kin, links, offsets, targets, np.array([1.0, 1.0]), model.home, base_pose=base, fixed=fixed)
-    grasp = fingertip_mapping(human.slices(slice(-1, None)), pairs, model, base, q0=carry[-1])[0]
+    """The initial trajectory: the naive transfer (:func:`.baselines.naive_transfer`), the hand blended from
+    open into the fingertip mapping's grasp over the end of the motion."""
+    carry, grasp = naive_transfer(model, human, pairs, base)
     s = np.linspace(0.0, 1.0, len(carry))
     start = max(0.0, profile.finger_free_after - 0.25)
     blend = _smoothstep((s - start) / max(1.0 - start, 1e-9))[:, None]
     return carry + blend * (grasp - carry[-1])
-
-
-def _table_pose(table_z: float, world_from_object: np.ndarray | None = None) -> np.ndarray:
-    """Pose (4, 4) of the table box's centre in the object frame, its top at ``table_z`` (object frame): with
-    ``world_from_object (4, 4)``, the verification's table (axis-aligned in the world, centred under the
-    object's origin), else one aligned with the object frame."""
-    pose = np.eye(4)
-    pose[2, 3] = table_z - TABLE_EXTENTS[2] / 2.0
-    if world_from_object is None:
-        return pose
-    wfo = np.asarray(world_from_object, float)
-    world = np.eye(4)
-    world[:2, 3] = wfo[:2, 3]
-    world[2, 3] = (wfo @ [0.0, 0.0, table_z, 1.0])[2] - TABLE_EXTENTS[2] / 2.0
-    return np.linalg.inv(wfo) @ world
-
-
-def table_box(table_z: float, world_from_object: np.ndarray | None = None) -> trimesh.Trimesh:
-    """The table the object stands on (object frame, top at ``table_z``): TABLE_EXTENTS centred under the
-    object, as the verification's (see :func:`_table_pose`)."""
-    return trimesh.creation.box(extents=TABLE_EXTENTS, transform=_table_pose(table_z, world_from_object))
-
-
-def table_obstacle(table_z: float, base_from_object: np.ndarray,
-                   world_from_object: np.ndarray | None = None) -> Obstacle:
-    """The table of :func:`table_box` as an fcl box in the robot's base frame: a convex primitive, so a link
-    sinking into it has an exact signed distance (depth and direction), where a mesh's is an estimate."""
-    return obstacle_box(TABLE_EXTENTS, np.asarray(base_from_object, float) @ _table_pose(table_z, world_from_object))
-
-
-def scene_obstacle(mesh: trimesh.Trimesh, base_from_object: np.ndarray) -> Obstacle:
-    """An obstacle given in the object frame, as the planner's (robot's base frame): a
-    ``trimesh.primitives.Box`` becomes an exact fcl box (an exact signed distance, also inside it), any other
-    mesh an fcl BVH (inside it, the broad phase's depth estimate: :meth:`.MeshBroadPhase.penetration`)."""
-    base_from_object = np.asarray(base_from_object, float)
-    if isinstance(mesh, trimesh.primitives.Box):
-        return obstacle_box(mesh.primitive.extents, base_from_object @ mesh.primitive.transform)
-    return obstacle_from_mesh(mesh, base_from_object)
-
-
-def _scene(obstacles, base_from_object: np.ndarray, table_z: float,
-           world_from_object: np.ndarray | None) -> list[Obstacle]:
-    """The obstacles (object frame, see :func:`scene_obstacle`) and the table, in the robot's base frame."""
-    return [*(scene_obstacle(m, base_from_object) for m in obstacles),
-            table_obstacle(table_z, base_from_object, world_from_object)]
 
 
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
@@ -220,7 +111,7 @@ def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh,
     SMOOTH_CYCLE; returns (trajectory, execution). ``world_from_object`` places the table as the
     verification does (:func:`_table_pose`)."""
     inv = np.linalg.inv(object_from_base)
-    scene = _scene(obstacles, inv, table_z, world_from_object)
+    scene = planning_scene(obstacles, inv, table_z, world_from_object)
     ex = execute_grasp(model, q, obstacle_from_mesh(mesh, inv), base_pose=object_from_base, table_z=table_z,
                        scene=scene, params=params)
     return smooth(ex.q, Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE), ex
@@ -374,7 +265,11 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     # The grasped object stands on the table: its lowest point is the table top (object frame).
     table = float(np.asarray(mesh.bounds)[0, 2])
     world = demo.world_from_object if world_from_object is None else np.asarray(world_from_object, float)
-    base = place_base(model, human, table) if object_from_base is None else np.asarray(object_from_base, float)
+    if object_from_base is None:
+        base = place_base(model, human, table, pairs,
+                          scene_at=lambda b: planning_scene(obstacles, np.linalg.inv(b), table, world))
+    else:
+        base = np.asarray(object_from_base, float)
     init = _naive_init(model, human, pairs, base, profile)
     kin = Kinematics(model)
     robot_points = [p.robot for p in pairs]
@@ -411,7 +306,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
-        scene = _scene(obstacles, inv, table, world)
+        scene = planning_scene(obstacles, inv, table, world)
         obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
                            min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
         tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
