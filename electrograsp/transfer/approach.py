@@ -48,6 +48,8 @@ PALM_SPREAD = 0.05
 RETREAT_MIN_TURN = 15.0
 #: Postures on the straight path from the pre-shape back to the grasp where the closing's stop is looked for.
 CLOSE_PATH_SAMPLES = 25
+#: Postures checked against the scene between a pre-shape and the grasp it closes to.
+CLOSING_CHECKS = 4
 #: Distances of the pre-shape search are exact up to this [m] (beyond: the bounding spheres' gap, a lower
 #: bound): well past every clearance asked.
 PRESHAPE_CUTOFF = 0.05
@@ -136,7 +138,8 @@ def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tu
 class _FingerOpenings:
     """One finger's pre-shape candidates: its closing ``joints``, the collision primitives ``prims`` of the links
     they move, the candidate postures ``qs (G, n)``, their opening ``size (G,)`` [rad], and their finger-object
-    and finger-scene distances at the grasp ``d0``, ``free0 (G,)`` [m]."""
+    and finger-scene distances at the grasp ``d0``, ``free0 (G,)`` [m] (the scene's the least over the closing
+    from there to the grasp, see :func:`_openings`), and the grasp's own finger-scene distance ``grasp_free``."""
 
     joints: np.ndarray
     prims: np.ndarray
@@ -144,6 +147,7 @@ class _FingerOpenings:
     size: np.ndarray
     d0: np.ndarray
     free0: np.ndarray
+    grasp_free: float
 
 
 def _openings(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacle, scene: list[Obstacle],
@@ -163,7 +167,15 @@ def _openings(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacl
             qs[k, rest] -= b * closing[rest]
         qs = np.clip(qs, model.lower, model.upper)
         d0, free0 = _distances(cm, qs, obj, scene, prims)
-        out.append(_FingerOpenings(joints, prims, qs, np.array([a + b for a, b in grid]), d0, free0))
+        # The closing runs straight back from an opening to the grasp (in joint space, between the clipped
+        # ends): its scene room is the least over CLOSING_CHECKS postures on the way (the grasp itself
+        # excepted: a closing is not asked to clear the scene more than its grasp does).
+        t = np.linspace(0.0, 1.0, CLOSING_CHECKS + 2)[1:-1]
+        way = q_grasp[None, None, :] + t[None, :, None] * (qs - q_grasp[None, :])[:, None, :]
+        _, free_way = _distances(cm, way.reshape(-1, model.dof), obj, scene, prims, scene_only=True)
+        ray = free_way.reshape(len(qs), len(t)).min(axis=1)
+        out.append(_FingerOpenings(joints, prims, qs, np.array([a + b for a, b in grid]), d0,
+                                   np.minimum(free0, ray), float(free0[0])))
     return out
 
 
@@ -182,6 +194,7 @@ def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpening
     line_arm = q_grasp[None, :] if line_arm is None else np.asarray(line_arm, float)
     worst = np.inf
     for f in openings:
+        room = min(p.scene_clearance, f.grasp_free)  # the closing ends at the grasp: no roomier than it
         def clearances(cands: np.ndarray, f=f):
             """(object, scene) distances of the candidates' finger links, the least over the line."""
             along = np.repeat(cands[None], len(line_arm), axis=0)
@@ -190,22 +203,23 @@ def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpening
             return d.reshape(len(line_arm), -1).min(axis=0), free.reshape(len(line_arm), -1).min(axis=0)
 
         # the smallest openings that pass at the grasp, checked along the line in batches
-        passing = np.flatnonzero((f.d0 >= p.clearance) & (f.free0 >= p.scene_clearance))
+        passing = np.flatnonzero((f.d0 >= p.clearance) & (f.free0 >= room))
         passing = passing[np.argsort(f.size[passing], kind="stable")]
         k_open, d_open = -1, -np.inf
         for chunk in np.array_split(passing, max(1, int(np.ceil(len(passing) / LINE_CHUNK)))):
             if not len(chunk):
                 continue
             d, free = clearances(f.qs[chunk])
-            ok = np.flatnonzero((d >= p.clearance) & (free >= p.scene_clearance))
+            ok = np.flatnonzero((d >= p.clearance) & (free >= room))
             if len(ok):
                 k_open, d_open = int(chunk[ok[0]]), float(d[ok[0]])
                 break
         if k_open < 0:  # nothing clears everything: the farthest from the object of those clear of the scene
-            cands = np.lexsort((-f.d0, f.free0 < p.scene_clearance))[:FALLBACK_CANDIDATES]  # scene-free, farthest
+            cands = np.lexsort((-f.d0, f.free0 < room))[:FALLBACK_CANDIDATES]  # scene-free, farthest
             d, free = clearances(f.qs[cands])
-            if (free >= p.scene_clearance).any():
-                j = int(np.argmax(np.where(free >= p.scene_clearance, d, -np.inf)))
+            free = np.minimum(free, f.free0[cands])  # along the line and along the closing
+            if (free >= room).any():
+                j = int(np.argmax(np.where(free >= room, d, -np.inf)))
             else:
                 j = int(np.argmax(free))
             k_open, d_open = int(cands[j]), float(d[j])
@@ -221,13 +235,15 @@ def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpening
     return q_open, q_contact, worst
 
 
-def _distances(cm: CollisionModel, qs: np.ndarray, obj: Obstacle, scene: list[Obstacle], prims):
+def _distances(cm: CollisionModel, qs: np.ndarray, obj: Obstacle, scene: list[Obstacle], prims, *,
+               scene_only: bool = False):
     """(object, scene) distances [m] of the links ``prims`` at the postures ``qs (G, n)``: exact up to
-    PRESHAPE_CUTOFF, lower bounds beyond (enough to tell a clearance)."""
-    d = cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims, cutoff=PRESHAPE_CUTOFF)
+    PRESHAPE_CUTOFF, lower bounds beyond (enough to tell a clearance); ``scene_only``: the object's is None."""
+    d = None if scene_only else cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims,
+                                                             cutoff=PRESHAPE_CUTOFF).distance.min(axis=1)
     free = (cm.obstacle_distances_batch(qs, list(scene), gradient=False, prims=prims, cutoff=PRESHAPE_CUTOFF)
             .distance.min(axis=1) if scene else np.full(len(qs), np.inf))
-    return d.distance.min(axis=1), free
+    return d, free
 
 
 def _retreat_directions(normal: np.ndarray, centre_z: float, table_z: float, p: ApproachParams) -> list[np.ndarray]:
