@@ -78,6 +78,7 @@ class Context:
     sessions: dict = field(default_factory=dict)
     fields: dict = field(default_factory=dict)
     encodings: dict = field(default_factory=dict)
+    bases: dict = field(default_factory=dict)  # experiment name -> object_from_base at the nominal pose
 
     def session(self, name: str):
         from capture.session import load_session
@@ -183,9 +184,12 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         obstacles_obj.append(trimesh.primitives.Box(extents=ext, transform=pose))  # an exact box to the planner
         obstacles_world.append(Obstacle.box(ext, world_from_object @ pose))
     pairs = point_pairs(demo.model(), model, prof.kinds)
-    # The base is placed for the nominal object pose, around the table and the obstacles standing there.
-    base_nominal = place_base(model, human, table, pairs, scene_at=lambda b: planning_scene(
-        obstacles_obj, np.linalg.inv(b), table, world_from_object))
+    # The base is placed for the nominal object pose, around the table and the obstacles standing there:
+    # once per experiment (every seed and method shares it; the robot stays while the object moves).
+    if exp.name not in ctx.bases:
+        ctx.bases[exp.name] = place_base(model, human, table, pairs, scene_at=lambda b: planning_scene(
+            obstacles_obj, np.linalg.inv(b), table, world_from_object))
+    base_nominal = ctx.bases[exp.name]
     base_world = world_from_object @ base_nominal
     # The object moved on the table (about its own vertical axis): the robot stays.
     delta = perturbation(seed)

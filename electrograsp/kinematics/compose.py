@@ -13,7 +13,7 @@ from ..errors import ConfigError
 
 __all__ = ["compose_config", "compose_urdf"]
 
-_LIST_KEYS = ("actuated", "couplings", "interaction_points", "proxy_surface")
+_LIST_KEYS = ("actuated", "couplings", "interaction_points", "proxy_surface", "palm_links")
 
 
 def _read_yaml(folder: Path) -> dict:

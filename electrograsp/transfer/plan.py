@@ -321,7 +321,9 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         grasp_tasks.append(Task(room, rho=profile.collision, target=np.zeros(room.dim), final_only=True,
                                 name="fingers_room"))
     if profile.collision > 0 and grasp.penetration > 0:  # the palm's surface, the fingers' cores
-        segments = finger_links(model, kin)
+        # robot.yaml's palm_links: moved by a closing joint but part of the palm (the Shadow's metacarpal).
+        palm_extra = set(model.config.get("palm_links") or [])
+        segments = [n for n in finger_links(model, kin) if n not in palm_extra]
         palm_links = [n for n in hand_links(model, kin) if n not in set(segments)]
         la, oa = link_samples(obj.cm, palm_links)
         lb, ob = link_samples(obj.cm, segments, surface=False)
