@@ -216,8 +216,10 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in pairs])
     err = _angle(final.uvp[0], human.select([p.human for p in pairs]).uvp[-1])
-    # A trial that collided in the approach has failed: unless rendered, its run ends there.
-    vparams = VerifyParams(render=render, video=render) if render else VerifyParams(stop_on_collision=True)
+    # A trial that collided in the approach, or dropped the object in the lift, has failed: unless rendered, its
+    # run ends there.
+    vparams = (VerifyParams(render=render, video=render) if render
+               else VerifyParams(stop_on_collision=True, stop_when_dropped=True))
     out_dir = ctx.out / "runs" / _slug(f"{exp.name} {method} {seed}") if render else None
     t1 = time.perf_counter()
     res = verify_grasp(model, sq[::SIM_DECIMATE], SMOOTH_CYCLE * SIM_DECIMATE, mesh, world_obj, base_world,

@@ -148,6 +148,19 @@ def test_a_plan_that_never_closes_fails_the_lift(sdh):
     assert d["epsilon"] is None and d["contacts"] == [] and d["params"]["lift_height"] == FAST.lift_height
 
 
+def test_a_lift_that_lost_the_object_stops_early_with_the_same_verdict(sdh, good):
+    """stop_when_dropped ends the lift once no link touches the object and it is past max_displacement: the run
+    is shorter and fails as the full one does; a grasp that holds runs to the end as before."""
+    full = _run_sdh(sdh, sdh.home)
+    short = _run_sdh(sdh, sdh.home, params=dataclasses.replace(FAST, stop_when_dropped=True))
+    assert not full.success and not short.success
+    assert short.steps < full.steps
+    assert FAST.max_displacement < short.displacement <= full.displacement + LIFT_TOL
+    assert "stop_when_dropped" in short.reason and "stop_when_dropped" not in full.reason
+    held = _run_sdh(sdh, _sdh_closed(sdh), params=dataclasses.replace(FAST, stop_when_dropped=True))
+    assert held.success and held.steps == good.steps and held.displacement == pytest.approx(good.displacement)
+
+
 def test_a_hand_beside_the_object_fails(sdh):
     res = _run_sdh(sdh, _sdh_closed(sdh), dx=0.06)  # the thumb starts inside the cylinder
     assert not res.success

@@ -48,7 +48,9 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    ``min_contact_links`` distinct robot links still touch it (a grasp that holds a body against
    gravity needs opposing contacts, so one link is never enough), it no longer touches the table, and
    (if ``fail_on_collision``) the approach did not collide. With ``stop_on_collision`` a run whose approach
-   collided ends there (a batch need not simulate a grasp that has already failed).
+   collided ends there (a batch need not simulate a grasp that has already failed); with
+   ``stop_when_dropped`` so does a lift that has lost the object for good (no robot link touches it and it
+   has moved more than ``max_displacement`` from the palm: nothing can bring it back), judged there.
 
 Closing joints: the hand joints (``hand_joints``; by default the actuated joints that move links of the
 hand, the subtree of its mount) except those that move the grasp-centre link itself (a wrist, such as
@@ -125,6 +127,8 @@ IK_DAMPING = 1e-3
 IK_ITERATIONS = 2
 #: A body farther than this from the origin, or non-finite, means the simulation blew up [m].
 DIVERGED = 100.0
+#: With stop_when_dropped, the lift checks for a lost object every this many steps (0.1 s at 240 Hz).
+DROP_CHECK_STEPS = 24
 #: Height of the floor under the table [m] (a 75 cm table): an object that falls off lands there.
 FLOOR_Z = -0.75
 #: A lift IK residual above this fails the grasp: the arm cannot raise the palm as asked [m].
@@ -174,6 +178,7 @@ class VerifyParams:
     fail_on_collision: bool = True  # a collision during the approach fails the grasp
     stop_on_collision: bool = False  # end the run there when it does (batch runs: the grasp has failed either way;
     #   closing, lift and shake are not simulated and their numbers are NaN)
+    stop_when_dropped: bool = False  # end the lift once the object is lost for good (see the module docstring)
     render: bool = False  # write PNG frames to out_dir/frames
     video: bool = False  # write out_dir/video.mp4
     fps: float = 24.0  # [1/s] rendered frames per simulated second (rounded to whole steps)
@@ -749,18 +754,33 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     # 5. lift, hold, shake
     rise, _phases = _rise_profile(p)
     ik_err = 0.0
+
+    def dropped(k: int) -> bool:
+        if not p.stop_when_dropped or k % DROP_CHECK_STEPS:
+            return False
+        rel = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
+        return (np.linalg.norm(rel[:3, 3] - rel_close[:3, 3]) > p.max_displacement
+                and not contacts_between(c, sim.robot.body, sim.obj, sim.link_names, min_force=CONTACT_MIN_FORCE))
+
+    stopped = False
     if arm.size:
         path, ik_err = _lift_path(model, arm, qf, base_pose, sim.palm_name, sim.grasp_offset, rise)
         vel = np.gradient(path, dt, axis=0) if len(path) > 1 else np.zeros_like(path)
         for k in range(len(rise)):
             sim.command(arm, path[k, arm], vel[k, arm], effort[arm])
             sim.step()
+            if dropped(k + 1):
+                stopped = True
+                break
     else:
-        for dz in rise:
+        for k, dz in enumerate(rise):
             moved = base_pose.copy()
             moved[2, 3] += dz
             sim.move_base(moved)
             sim.step()
+            if dropped(k + 1):
+                stopped = True
+                break
 
     # 6. judge
     obj_end = sim.object_pose()
@@ -795,6 +815,8 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
                        f"{len(closed_links)} did when the hand had closed)")
     if on_table:
         reasons.append("object still touches the table")
+    if stopped:
+        reasons.append("the lift stopped where the object was lost (stop_when_dropped)")
     if ik_err > LIFT_IK_TOL:
         reasons.append(f"the arm cannot lift the palm as asked (IK residual {ik_err * 1000:.1f} mm)")
     if collision.collided and p.fail_on_collision:

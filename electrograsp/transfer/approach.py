@@ -138,8 +138,8 @@ def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tu
 class _FingerOpenings:
     """One finger's pre-shape candidates: its closing ``joints``, the collision primitives ``prims`` of the links
     they move, the candidate postures ``qs (G, n)``, their opening ``size (G,)`` [rad], and their finger-object
-    and finger-scene distances at the grasp ``d0``, ``free0 (G,)`` [m] (the scene's the least over the closing
-    from there to the grasp, see :func:`_openings`), and the grasp's own finger-scene distance ``grasp_free``."""
+    and finger-scene distances at the grasp ``d0``, ``free0 (G,)`` [m], and the grasp's own finger-scene
+    distance ``grasp_free``."""
 
     joints: np.ndarray
     prims: np.ndarray
@@ -167,16 +167,19 @@ def _openings(model, cm: CollisionModel, q_grasp, closing, fingers, obj: Obstacl
             qs[k, rest] -= b * closing[rest]
         qs = np.clip(qs, model.lower, model.upper)
         d0, free0 = _distances(cm, qs, obj, scene, prims)
-        # The closing runs straight back from an opening to the grasp (in joint space, between the clipped
-        # ends): its scene room is the least over CLOSING_CHECKS postures on the way (the grasp itself
-        # excepted: a closing is not asked to clear the scene more than its grasp does).
-        t = np.linspace(0.0, 1.0, CLOSING_CHECKS + 2)[1:-1]
-        way = q_grasp[None, None, :] + t[None, :, None] * (qs - q_grasp[None, :])[:, None, :]
-        _, free_way = _distances(cm, way.reshape(-1, model.dof), obj, scene, prims, scene_only=True)
-        ray = free_way.reshape(len(qs), len(t)).min(axis=1)
-        out.append(_FingerOpenings(joints, prims, qs, np.array([a + b for a, b in grid]), d0,
-                                   np.minimum(free0, ray), float(free0[0])))
+        out.append(_FingerOpenings(joints, prims, qs, np.array([a + b for a, b in grid]), d0, free0, float(free0[0])))
     return out
+
+
+def _closing_room(cm: CollisionModel, q_grasp: np.ndarray, cands: np.ndarray, obj: Obstacle, scene: list[Obstacle],
+                  prims) -> np.ndarray:
+    """(G,) the least scene distance [m] of the links ``prims`` while closing straight (in joint space) from each
+    of the pre-shapes ``cands (G, n)`` to ``q_grasp``, over CLOSING_CHECKS postures on the way (the ends are
+    measured already)."""
+    t = np.linspace(0.0, 1.0, CLOSING_CHECKS + 2)[1:-1]
+    way = q_grasp[None, None, :] + t[None, :, None] * (cands - q_grasp[None, :])[:, None, :]
+    _, free = _distances(cm, way.reshape(-1, len(q_grasp)), obj, scene, prims, scene_only=True)
+    return free.reshape(len(cands), len(t)).min(axis=1)
 
 
 def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpenings], obj: Obstacle,
@@ -210,6 +213,7 @@ def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpening
             if not len(chunk):
                 continue
             d, free = clearances(f.qs[chunk])
+            free = np.minimum(free, _closing_room(cm, q_grasp, f.qs[chunk], obj, scene, f.prims))
             ok = np.flatnonzero((d >= p.clearance) & (free >= room))
             if len(ok):
                 k_open, d_open = int(chunk[ok[0]]), float(d[ok[0]])
@@ -217,7 +221,7 @@ def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpening
         if k_open < 0:  # nothing clears everything: the farthest from the object of those clear of the scene
             cands = np.lexsort((-f.d0, f.free0 < room))[:FALLBACK_CANDIDATES]  # scene-free, farthest
             d, free = clearances(f.qs[cands])
-            free = np.minimum(free, f.free0[cands])  # along the line and along the closing
+            free = np.minimum(free, _closing_room(cm, q_grasp, f.qs[cands], obj, scene, f.prims))  # line, closing
             if (free >= room).any():
                 j = int(np.argmax(np.where(free >= room, d, -np.inf)))
             else:
