@@ -55,6 +55,12 @@ CLOSING_CHECKS = 4
 PRESHAPE_CUTOFF = 0.05
 #: Pre-shape candidates checked along the approach line per batch (smallest openings first).
 LINE_CHUNK = 16
+#: Postures checked between two knots of the reach (straight in joint space).
+REACH_CHECK_SUBSTEPS = 4
+#: A reach whose path comes too close between its knots is solved again on this many times the knots ...
+REACH_REFINE = 2
+#: ... at most this many times.
+REACH_REFINEMENTS = 2
 #: When no pre-shape clears everything, this many (the farthest from the object at the grasp) are compared
 #: along the line.
 FALLBACK_CANDIDATES = 32
@@ -76,6 +82,7 @@ class ApproachParams:
     reach_knots: int = 16  # knots of the reach (the planned motion, shifted, then re-planned)
     reach_safe_distance: float = 0.02  # [m] hinge distance of every link to the object and obstacles in the reach
     reach_collision: float = 1e-2  # rho of the reach's collision hinge (as the transfer's)
+    reach_min_clearance: float = 0.008  # [m] every link at least this far off the object and obstacles in the reach
     reach_goal: float = 1e4  # rho of the pre-grasp posture at the reach's end [1/rad^2]
     reach_prior: float = 1e3  # W = reach_prior x I: smoothness of the reach
     reach_iterations: int = 15  # AICO sweeps of the reach at most
@@ -269,26 +276,62 @@ def _retreat_directions(normal: np.ndarray, centre_z: float, table_z: float, p: 
     return out
 
 
+def _reach_clearance(cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle]) -> np.ndarray:
+    """(O,) the least distance [m] of any link to each of ``obstacles`` along the reach's knots and
+    REACH_CHECK_SUBSTEPS postures (straight, joint space) between each two: the smoothed trajectory runs within
+    each segment's box, close to that line, and a knot-only check misses a finger swept through the object
+    between two."""
+    t = np.linspace(0.0, 1.0, REACH_CHECK_SUBSTEPS + 1)[:-1]
+    dense = (reach[:-1, None, :] + t[None, :, None] * np.diff(reach, axis=0)[:, None, :]).reshape(-1, reach.shape[1])
+    dense = np.vstack([dense, reach[-1:]])
+    return np.array([cm.obstacle_distances_batch(dense, [o], gradient=False, cutoff=PRESHAPE_CUTOFF).distance.min()
+                     for o in obstacles])
+
+
+def _refine(reach: np.ndarray, k: int) -> np.ndarray:
+    """The reach with k - 1 knots evenly (straight, joint space) between each two: k times the segments."""
+    t = np.linspace(0.0, 1.0, k + 1)[:-1]
+    out = (reach[:-1, None, :] + t[None, :, None] * np.diff(reach, axis=0)[:, None, :]).reshape(-1, reach.shape[1])
+    return np.vstack([out, reach[-1:]])
+
+
 def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle],
                   p: ApproachParams) -> np.ndarray:
     """AICO from ``reach[0]`` (fixed) to the pre-grasp ``reach[-1]`` (a final posture target) through the
     shifted plan ``reach`` (the initialisation), every link kept off the object and obstacles; the last knot
-    is the pre-grasp itself."""
+    is the pre-grasp itself. The collision task sees the knots only: where the path between them still comes
+    closer to an obstacle than ``p.reach_min_clearance`` (or than the two fixed ends, if those are closer),
+    the initialisation is refined (REACH_REFINE x the knots, the smoothness prior as many times stiffer so that
+    the path's own cost stays) and solved again, up to REACH_REFINEMENTS times (a heavier collision weight on
+    coarse knots only pushes the fingers across the object faster); the clearest is kept. Returns the knots
+    (K, n), K >= len(reach)."""
     from ..planning import Aico, AicoParams, Task
     from ..planning.maps import CollisionMap, JointLimitMap
     from ..planning.task import PostureMap
 
     n = model.dof
-    tasks = [Task(PostureMap(n), rho=p.reach_goal, target=reach[-1], final_only=True, name="pre_grasp")]
     col = CollisionMap(model, obstacles, safe_distance=p.reach_safe_distance,
                        min_distance=0.5 * p.reach_safe_distance, collision=cm)
-    tasks.append(Task(col, rho=p.reach_collision, target=np.zeros(col.dim), name="collision"))
-    tasks.append(Task(JointLimitMap(model), rho=1e4, target=np.zeros(n), name="limits"))
-    res = Aico(AicoParams(T=len(reach) - 1, max_iterations=p.reach_iterations), reach[0], W=np.eye(n) * p.reach_prior,
-               tasks=tasks, init=reach).solve()
-    out = np.clip(res.q, model.lower, model.upper)
-    out[-1] = reach[-1]
-    return out
+    ends = [cm.obstacle_distances_batch(reach[[0, -1]], [o], gradient=False, cutoff=PRESHAPE_CUTOFF).distance.min()
+            for o in obstacles]
+    need = np.minimum(p.reach_min_clearance, ends)  # per obstacle
+    tasks = [Task(PostureMap(n), rho=p.reach_goal, target=reach[-1], final_only=True, name="pre_grasp"),
+             Task(col, rho=p.reach_collision, target=np.zeros(col.dim), name="collision"),
+             Task(JointLimitMap(model), rho=1e4, target=np.zeros(n), name="limits")]
+    best = None
+    for level in range(REACH_REFINEMENTS + 1):
+        k = REACH_REFINE**level
+        init = _refine(reach, k)
+        res = Aico(AicoParams(T=len(init) - 1, max_iterations=p.reach_iterations), reach[0],
+                   W=np.eye(n) * p.reach_prior * k, tasks=tasks, init=init).solve()
+        out = np.clip(res.q, model.lower, model.upper)
+        out[-1] = reach[-1]
+        short = float((_reach_clearance(cm, out, obstacles) - need).min())  # >= 0: clear of everything
+        if best is None or short > best[0]:
+            best = (short, out)
+        if short >= 0:
+            break
+    return best[1]
 
 
 def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_pose: np.ndarray,
