@@ -21,6 +21,10 @@ LINE_TOL = 2e-3  # [m]
 TURN_TOL_DEG = 1.0
 #: The set-up's grasp centre above the sphere's centre [m]: the fingers at home cut into the sphere, the palm clears it.
 GRASP_HEIGHT = 0.02
+#: How far the through-the-object plan drives the grasp centre down [m].
+SINK_M = 0.05
+#: Knots of that plan's reach before refinement.
+COARSE_REACH_KNOTS = 4
 
 
 @pytest.fixture(scope="module")
@@ -105,6 +109,31 @@ def test_reach_starts_at_the_plans_start_and_keeps_every_link_off_object_and_tab
                                                                                           strict=True)])
     d = cm.obstacle_distances_batch(dense, [obj, *scene], gradient=False).distance
     assert d.min() > 0.0
+
+
+def test_a_plan_through_the_object_gets_a_reach_around_it(top_grasp):
+    """The plan's middle drives the palm down through the sphere: the re-planned reach (refined where its path
+    between knots still comes close) keeps every link ApproachParams.reach_min_clearance off it, densely."""
+    model, kin, mesh, base, table_z, q_plan, obj, scene = top_grasp
+    gc = model.config["grasp_center"]
+    links = np.array([model.link_index(gc["link"])])
+    offs = np.asarray(gc["offset"], float)[None]
+    grasp = q_plan[-1]
+    at = kin.attached(grasp, links, offs, jacobian=False)[0][0] @ base[:3, :3].T + base[:3, 3]
+    sink = at[None] + np.linspace(0.0, 1.0, 10)[:, None, None] * np.array([0.0, 0.0, -SINK_M])
+    through = track(model, kin, links, offs, sink, np.ones(1), grasp, base_pose=base)[-1]
+    cm = CollisionModel(model, kin)
+    assert cm.obstacle_distances_batch(through[None], [obj], gradient=False).distance.min() < -0.01  # it is through
+    s = np.linspace(0.0, 1.0, 21)[:, None]
+    plan = np.where(s < 0.5, q_plan[0] + 2 * s * (through - q_plan[0]), through + (2 * s - 1) * (grasp - through))
+    plan[-1] = grasp
+    p = ApproachParams(reach_knots=COARSE_REACH_KNOTS)  # coarse: the first solve's path cuts between its knots
+    ex = execute_grasp(model, plan, obj, base_pose=base, table_z=table_z, scene=scene, params=p)
+    reach = ex.q[:ex.pre_grasp + 1]
+    dense = np.concatenate([a + np.linspace(0, 1, 10)[:, None] * (b - a) for a, b in zip(reach[:-1], reach[1:],
+                                                                                          strict=True)])
+    d = cm.obstacle_distances_batch(dense, [obj], gradient=False).distance.min()
+    assert d > p.reach_min_clearance - LINE_TOL
 
 
 def test_bad_plans_and_parameters_are_refused(top_grasp):

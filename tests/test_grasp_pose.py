@@ -12,6 +12,7 @@ from electrograsp.errors import InvalidInputError
 from electrograsp.planning import Task
 from electrograsp.planning.task import LinearMap, PostureMap
 from electrograsp.transfer.grasp_pose import (
+    DepthMap,
     GraspPoseParams,
     PenetrationMap,
     blend_into,
@@ -155,6 +156,42 @@ def test_penetration_grows_with_depth_as_the_interior_potential_and_is_zero_outs
         e[i] = h
         fd = (pen.evaluate((x + e)[None])[0][0, 0] - pen.evaluate((x - e)[None])[0][0, 0]) / (2 * h)
         assert fd == pytest.approx(jac[0, 0, i], rel=0.05, abs=0.05)
+
+
+#: Icosphere (subdivisions 3) faces lie within this fraction of the radius inside the true sphere.
+ICOSPHERE_SAG = 0.012
+
+
+def test_depth_is_the_exact_depth_in_the_mesh_beyond_the_allowance(sphere3, sphere_radius):
+    """A finger tip placed (by the base pose) at a known depth under a sphere's surface: the map reads the depth
+    minus the allowance (within the icosphere's facet sag), zero outside or shallower, and its Jacobian is the
+    finite-difference one."""
+    from electrograsp import robots
+    from electrograsp.kinematics import Kinematics
+
+    model = robots.load("schunk_sdh")
+    kin = Kinematics(model)
+    q = model.home.copy()
+    link = model.link_index("sdh_finger1_distal_link")
+    tip = kin.attached(q, [link], np.zeros((1, 3)), jacobian=False)[0][0, 0]
+    allow = 0.003
+    direction = np.array([0.6, 0.0, 0.8])
+    for depth, want in ((0.012, 0.012 - allow), (0.025, 0.025 - allow), (0.002, 0.0), (-0.01, 0.0)):
+        base = np.eye(4)
+        base[:3, 3] = (sphere_radius - depth) * direction - tip  # the tip at that depth, the base unrotated
+        dm = DepthMap(kin, sphere3, [link], np.zeros((1, 3)), base, allowance=allow)
+        phi, jac = dm.evaluate(q[None])
+        assert phi[0, 0] == pytest.approx(want, abs=ICOSPHERE_SAG * sphere_radius)
+        if want == 0.0:
+            assert phi[0, 0] == 0.0 and not jac.any()
+            continue
+        h = 1e-6
+        fd = np.array([(dm.evaluate((q + h * e)[None])[0][0, 0] - dm.evaluate((q - h * e)[None])[0][0, 0]) / (2 * h)
+                       for e in np.eye(model.dof)])
+        np.testing.assert_allclose(jac[0, 0], fd, atol=1e-6)
+        assert np.abs(fd).max() > 1e-3  # the finger's joints move the tip: the check is not of zeros
+    with pytest.raises(InvalidInputError, match="allowance"):
+        DepthMap(kin, sphere3, [link], np.zeros((1, 3)), np.eye(4), allowance=-0.001)
 
 
 def test_blend_ends_at_the_grasp_and_leaves_the_start_alone():

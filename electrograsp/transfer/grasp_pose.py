@@ -24,8 +24,8 @@ from ..planning import Task
 from ..planning.maps import PotentialMap
 from ..planning.task import TaskMap
 
-__all__ = ["AttachedPotentialMap", "GraspPose", "GraspPoseParams", "PenetrationMap", "blend_into", "link_samples",
-           "solve_grasp_pose"]
+__all__ = ["AttachedPotentialMap", "DepthMap", "GraspPose", "GraspPoseParams", "PenetrationMap", "blend_into",
+           "link_samples", "solve_grasp_pose"]
 
 #: Samples along a collision primitive's long axis, as fractions of its half length (and its centre).
 AXIS_SAMPLES = (-0.8, 0.0, 0.8)
@@ -59,6 +59,8 @@ class GraspPoseParams:
     #   of depth; link_samples)
     penetration_allowance: float = 0.004  # [m] depth a link's surface point may sink in at no cost (soft contact:
     #   around a fingertip on the surface its pad's samples are a few mm inside; a link deeper is a collision)
+    finger_depth: float = 1e4  # rho of the finger links' surface points' depth beyond penetration_allowance
+    #   [1/m^2] (DepthMap: exact, where the interior potential is blurred over a grid cell)
     blend_from: float = 0.5  # the trajectory blends into the solved grasp from this fraction of the motion on
     posture: float = 0.1  # rho of the joints' distance from the start [1/rad^2]: small against the tasks, it
     #   holds the arm's self-motion (7 joints for a 6-D hand pose, plus the hand's spare ones), which the tasks
@@ -68,10 +70,10 @@ class GraspPoseParams:
     def __post_init__(self) -> None:
         counts = (self.max_evaluations, self.polish_evaluations)
         if (min(counts) < 1 or not self.tolerance > 0 or self.scene_clearance < 0 or self.penetration < 0
-                or self.posture < 0 or self.penetration_allowance < 0):
+                or self.posture < 0 or self.penetration_allowance < 0 or self.finger_depth < 0):
             raise InvalidInputError("GraspPoseParams needs max_evaluations >= 1, polish_evaluations >= 1, "
-                                    "tolerance > 0, and scene_clearance, penetration, penetration_allowance and "
-                                    "posture >= 0")
+                                    "tolerance > 0, and scene_clearance, penetration, penetration_allowance, "
+                                    "finger_depth and posture >= 0")
         if not 0 <= self.blend_from < 1:
             raise InvalidInputError(f"GraspPoseParams.blend_from must be in [0, 1), got {self.blend_from!r}")
 
@@ -128,6 +130,40 @@ class AttachedPotentialMap(PotentialMap):
     @property
     def dim(self) -> int:
         return len(self.links)
+
+
+class DepthMap(AttachedPotentialMap):
+    """max(0, depth - allowance) [m] at points fixed to links (as :class:`AttachedPotentialMap`): how much
+    deeper than ``allowance`` [m] each point is inside the field's object, from the exact closed-mesh inside
+    test and closest-point distance (``ChargedObject.inside``/``closest``), its Jacobian along the way out to
+    the closest surface point. Where :class:`PenetrationMap` reads the baked interior potential, blurred over a
+    grid cell (a finger pushed 3 cm through a bottle's 2.5 cm neck has its core samples barely inside), and
+    fcl's depth in a mesh is a coarse estimate whose gradient can point the wrong way, this one is exact."""
+
+    name = "depth"
+
+    def __init__(self, kinematics, field, links, offsets, base_pose: np.ndarray, allowance: float = 0.0) -> None:
+        super().__init__(kinematics, field, links, offsets, base_pose)
+        if allowance < 0:
+            raise InvalidInputError(f"DepthMap allowance must be >= 0 [m], got {allowance!r}")
+        self.obj = getattr(field, "obj", field)
+        self.allowance = float(allowance)
+
+    def evaluate(self, q):
+        q = np.atleast_2d(q)
+        pos, jac = self._points(q)
+        k, m = pos.shape[:2]
+        flat = pos.reshape(-1, 3)
+        phi = np.zeros(len(flat))
+        grad = np.zeros((len(flat), 3))
+        inside = np.flatnonzero(self.obj.inside(flat))
+        if len(inside):
+            near, _, d = self.obj.closest(flat[inside])
+            deep = d > self.allowance
+            rows = inside[deep]
+            phi[rows] = d[deep] - self.allowance
+            grad[rows] = (flat[rows] - near[deep]) / d[deep, None]  # deeper away from the closest surface point
+        return phi.reshape(k, m), np.einsum("kmx,kmxn->kmn", grad.reshape(k, m, 3), jac)
 
 
 def _surface_samples(kind: str, size, spacing: float = SAMPLE_SPACING) -> np.ndarray:

@@ -39,6 +39,7 @@ from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
 from .grasp_pose import (
     AttachedPotentialMap,
+    DepthMap,
     GraspPoseParams,
     PenetrationMap,
     blend_into,
@@ -331,6 +332,11 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         sink = PenetrationMap(AttachedPotentialMap(kin, field_, links_, offsets_, base), grasp.penetration_allowance)
         grasp_tasks.append(Task(sink, rho=grasp.penetration, target=np.zeros(sink.dim), final_only=True,
                                 name="penetration"))
+    if profile.collision > 0 and fingers and grasp.finger_depth > 0:  # and how deep the finger links are in
+        ld, od = link_samples(obj.cm, fingers)
+        depth = DepthMap(kin, field_, ld, od, base, grasp.penetration_allowance)
+        grasp_tasks.append(Task(depth, rho=grasp.finger_depth, target=np.zeros(depth.dim), final_only=True,
+                                name="finger_depth"))
     tasks.append(Task(JointLimitMap(model), rho=profile.limits, target=np.zeros(model.dof), name="limits"))
     params = AicoParams(T=profile.T, max_iterations=profile.max_iterations)
     res = Aico(params, init[0], W=np.eye(model.dof) * profile.prior, tasks=tasks, init=init).solve()
