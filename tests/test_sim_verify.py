@@ -37,8 +37,9 @@ CYL_R, CYL_H = 0.022, 0.16
 PALM_GAP, SDH_PALM_FACE = 0.015, 0.0745
 #: SDH flexion joints in `model.actuated` order (proximal, distal of finger1, finger2, thumb).
 SDH_PROXIMAL, SDH_DISTAL = [1, 3, 5], [2, 4, 6]
-#: Shortened protocol: 0.1 m lift at 0.2 m/s, one shake period.
-FAST = VerifyParams(settle_s=0.1, close_s=1.0, lift_height=0.1, lift_speed=0.2, hold_s=0.25, shake_s=0.5,
+#: Shortened protocol: 0.1 m lift at 0.2 m/s, one shake period (the closing keeps its default time: it travels
+#: close_offset at the rated velocity, then must stall).
+FAST = VerifyParams(settle_s=0.1, lift_height=0.1, lift_speed=0.2, hold_s=0.25, shake_s=0.5,
                     final_s=0.1)
 #: Tolerance on the object's rise against the commanded lift [m].
 LIFT_TOL = 0.01

@@ -153,7 +153,9 @@ class VerifyParams:
     position_gain: float = 0.2  # POSITION_CONTROL position gain (fraction of the error corrected per step)
     velocity_gain: float = 1.0  # POSITION_CONTROL velocity gain (1: the plan's velocity is fed forward)
     settle_s: float = 0.25  # [s] the object settles on the table before the plan starts
-    close_offset: float = 0.3  # [rad] how far beyond the plan's final posture the closing joints are commanded
+    close_offset: float = 0.6  # [rad] how far beyond the plan's final posture the closing joints are commanded: well
+    #   past the touch (the plan ends 1 cm short), as a hand's grip command closes until its force limit stops it;
+    #   0.3 left SDH fingers that met the bottle's neck with their proximal links short of wrapping it
     close_force_scale: float = 0.5  # closing torque limit as a fraction of each joint's URDF effort
     close_velocity_scale: float = 1.0  # closing speed as a fraction of each joint's rated velocity
     close_s: float = 1.5  # [s] longest closing phase
