@@ -26,6 +26,8 @@ and every knot where it must be straight.
 
 from __future__ import annotations
 
+import dataclasses
+import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,7 +40,9 @@ from ._ik import track
 from ._joints import arm_joints, hand_joints
 from .baselines import closing_direction
 
-__all__ = ["ApproachParams", "Execution", "execute_grasp"]
+__all__ = ["ApproachParams", "Execution", "execute_grasp", "smooth_execution"]
+
+log = logging.getLogger(__name__)
 
 #: IK steps per knot of the approach line.
 LINE_SUBSTEPS = 4
@@ -55,12 +59,20 @@ CLOSING_CHECKS = 4
 PRESHAPE_CUTOFF = 0.05
 #: Pre-shape candidates checked along the approach line per batch (smallest openings first).
 LINE_CHUNK = 16
+#: Fraction of a detour reach's knots spent coming in along the approach line's extension.
+DETOUR_TAIL = 0.3
 #: Postures checked between two knots of the reach (straight in joint space).
 REACH_CHECK_SUBSTEPS = 4
 #: A reach whose path comes too close between its knots is solved again on this many times the knots ...
 REACH_REFINE = 2
 #: ... at most this many times.
 REACH_REFINEMENTS = 2
+#: The smoothed reach is checked every this many samples against the object and the scene ...
+SMOOTH_CHECK_STRIDE = 10
+#: ... and a segment split (a knot halfway) where it comes this much closer [m] than its straight line may ...
+SMOOTH_TOL = 0.002
+#: ... at most this many times.
+SMOOTH_REFINEMENTS = 3
 #: When no pre-shape clears everything, this many (the farthest from the object at the grasp) are compared
 #: along the line.
 FALLBACK_CANDIDATES = 32
@@ -83,6 +95,8 @@ class ApproachParams:
     reach_safe_distance: float = 0.02  # [m] hinge distance of every link to the object and obstacles in the reach
     reach_collision: float = 1e-2  # rho of the reach's collision hinge (as the transfer's)
     reach_min_clearance: float = 0.008  # [m] every link at least this far off the object and obstacles in the reach
+    detour: float = 0.12  # [m] a reach that cannot keep that clearance is tried again from this much further back
+    #   along the approach line (the planned motion's way in cut through the object)
     reach_goal: float = 1e4  # rho of the pre-grasp posture at the reach's end [1/rad^2]
     reach_prior: float = 1e3  # W = reach_prior x I: smoothness of the reach
     reach_iterations: int = 15  # AICO sweeps of the reach at most
@@ -90,7 +104,7 @@ class ApproachParams:
     close_knots: int = 3  # knots of the closing
 
     def __post_init__(self) -> None:
-        for name in ("clearance", "retreat", "open_span", "table_margin", "scene_clearance"):
+        for name in ("clearance", "retreat", "open_span", "table_margin", "scene_clearance", "detour"):
             if not getattr(self, name) > 0:
                 raise InvalidInputError(f"ApproachParams.{name} must be > 0, got {getattr(self, name)!r}")
         if not 0 <= self.contact_gap < self.clearance:
@@ -295,6 +309,20 @@ def _refine(reach: np.ndarray, k: int) -> np.ndarray:
     return np.vstack([out, reach[-1:]])
 
 
+def _detour(start: np.ndarray, far: np.ndarray, q_pre: np.ndarray, knots: int, hand: np.ndarray,
+            q_open: np.ndarray, p: ApproachParams) -> np.ndarray:
+    """A reach's initialisation (knots, n) that keeps away from the object: from ``start`` to ``far`` (the pre-grasp
+    backed off a further ``p.detour`` along the approach line, hand open) on a smooth joint-space blend, the
+    hand pre-shaping by ``p.preshape_by`` of it, then straight in to the pre-grasp ``q_pre`` along the line's
+    extension (DETOUR_TAIL of the knots)."""
+    tail = max(2, int(round(DETOUR_TAIL * knots)))
+    s = np.linspace(0.0, 1.0, knots - tail + 1)[:, None]
+    out = start + _smoothstep(s) * (far - start)
+    out[:, hand] = start[hand] + _smoothstep(s / p.preshape_by) * (q_open[hand] - start[hand])
+    line = far + np.linspace(0.0, 1.0, tail + 1)[1:, None] * (q_pre - far)
+    return np.vstack([out, line])
+
+
 def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle],
                   p: ApproachParams) -> np.ndarray:
     """AICO from ``reach[0]`` (fixed) to the pre-grasp ``reach[-1]`` (a final posture target) through the
@@ -304,7 +332,7 @@ def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obst
     the initialisation is refined (REACH_REFINE x the knots, the smoothness prior as many times stiffer so that
     the path's own cost stays) and solved again, up to REACH_REFINEMENTS times (a heavier collision weight on
     coarse knots only pushes the fingers across the object faster); the clearest is kept. Returns the knots
-    (K, n), K >= len(reach)."""
+    (K, n), K >= len(reach), and how far [m] they fall short of the clearance asked (>= 0: not at all)."""
     from ..planning import Aico, AicoParams, Task
     from ..planning.maps import CollisionMap, JointLimitMap
     from ..planning.task import PostureMap
@@ -331,7 +359,7 @@ def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obst
             best = (short, out)
         if short >= 0:
             break
-    return best[1]
+    return best[1], best[0]
 
 
 def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_pose: np.ndarray,
@@ -395,7 +423,60 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     # The hand pre-shapes early and holds it: fingers moving past the object knock light objects over.
     shape = _smoothstep(s / params.preshape_by)[:, None]
     reach[:, hand] = q_plan[0, hand] + shape * (q_open[hand] - q_plan[0, hand])
-    reach = _replan_reach(model, cm, reach, [obj, *scene], params)
+    reach, short = _replan_reach(model, cm, reach, [obj, *scene], params)
+    if short < 0:  # the planned motion's way in cuts through the object: come in from further out along the line
+        far = track(model, kin, links, offs, ref[None] + (params.retreat + params.detour) * back[None, None, :],
+                    np.ones(3), q_pre, base_pose=base_pose, fixed=fixed[:1])[0]
+        far[hand] = q_open[hand]
+        detour, short_d = _replan_reach(model, cm, _detour(reach[0], far, q_pre, len(idx), hand, q_open, params),
+                                        [obj, *scene], params)
+        log.debug("reach short of its clearance by %.1f mm; the detour by %.1f mm", -1e3 * short, -1e3 * short_d)
+        if short_d > short:
+            reach = detour
     closing_knots = q_open + np.linspace(0.0, 1.0, params.close_knots)[1:, None] * (q_contact - q_open)
     q = np.clip(np.vstack([reach[:-1], line, closing_knots]), model.lower, model.upper)
     return Execution(q, len(reach) - 1, len(reach) - 1 + len(line) - 1, q_open, q_grasp, -back, clear)
+
+
+def _per_obstacle(cm: CollisionModel, qs: np.ndarray, obstacles: list[Obstacle]) -> np.ndarray:
+    """(len(qs), O) the least distance [m] of any link to each obstacle at each posture."""
+    return np.stack([cm.obstacle_distances_batch(qs, [o], gradient=False, cutoff=PRESHAPE_CUTOFF).distance.min(axis=1)
+                     for o in obstacles], axis=1)
+
+
+def smooth_execution(model: RobotModel, ex: Execution, obstacles: list[Obstacle], limits, cycle: float,
+                     params: ApproachParams = ApproachParams()):  # noqa: B008 - frozen
+    """The ruckig trajectory through the execution's knots (``limits``, sampled every ``cycle`` [s]), and the
+    execution with the knots it took. Ruckig synchronises the joints in time, not in phase: between two knots
+    the path bends within their box instead of following the straight line the reach was checked on, and a
+    finger that cleared the object on the line can cut into it. Each reach segment whose smoothed samples (every
+    SMOOTH_CHECK_STRIDE) come more than SMOOTH_TOL closer to an obstacle (``obstacles``, base frame: the object
+    and the scene) than ``params.reach_min_clearance`` or its straight line does, gets a knot halfway, and the
+    whole is smoothed again, up to SMOOTH_REFINEMENTS times."""
+    from ..planning import smooth
+
+    cm = CollisionModel(model)
+    q, pre, contact = np.asarray(ex.q, float), ex.pre_grasp, ex.contact
+    t = np.linspace(0.0, 1.0, REACH_CHECK_SUBSTEPS + 1)
+    for attempt in range(SMOOTH_REFINEMENTS + 1):
+        traj = smooth(q, limits, cycle=cycle)
+        if not obstacles or pre < 1:
+            break
+        at = np.round(np.asarray(traj.knot_times) / cycle).astype(int)
+        idx = np.arange(0, at[pre] + 1, SMOOTH_CHECK_STRIDE)
+        seg = np.clip(np.searchsorted(at, idx, side="right") - 1, 0, pre - 1)
+        got = _per_obstacle(cm, np.asarray(traj.q)[idx], obstacles)
+        line = (q[:pre, None, :] + t[None, :, None] * (q[1:pre + 1] - q[:pre])[:, None, :]).reshape(-1, q.shape[1])
+        straight = _per_obstacle(cm, line, obstacles).reshape(pre, len(t), -1).min(axis=1)
+        need = np.minimum(params.reach_min_clearance, straight) - SMOOTH_TOL  # (pre, O)
+        short = got < need[seg]
+        bad = np.unique(seg[short.any(axis=1)])
+        if not len(bad):
+            break
+        if attempt == SMOOTH_REFINEMENTS:
+            log.warning("the smoothed reach still comes %.1f mm closer to an obstacle than its straight line may",
+                        1e3 * float((need[seg] - got).max()))
+            break
+        q = np.insert(q, bad + 1, 0.5 * (q[bad] + q[bad + 1]), axis=0)
+        pre, contact = pre + len(bad), contact + len(bad)
+    return traj, dataclasses.replace(ex, q=q, pre_grasp=pre, contact=contact)

@@ -33,7 +33,7 @@ from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
 from ._joints import finger_links, hand_links, rigid_links
-from .approach import ApproachParams, _smoothstep, execute_grasp
+from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
@@ -113,9 +113,10 @@ def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh,
     verification does (:func:`_table_pose`)."""
     inv = np.linalg.inv(object_from_base)
     scene = planning_scene(obstacles, inv, table_z, world_from_object)
-    ex = execute_grasp(model, q, obstacle_from_mesh(mesh, inv), base_pose=object_from_base, table_z=table_z,
-                       scene=scene, params=params)
-    return smooth(ex.q, Limits.from_model(model, scale=SMOOTH_SPEED), cycle=SMOOTH_CYCLE), ex
+    obj = obstacle_from_mesh(mesh, inv)
+    ex = execute_grasp(model, q, obj, base_pose=object_from_base, table_z=table_z, scene=scene, params=params)
+    return smooth_execution(model, ex, [obj, *scene], Limits.from_model(model, scale=SMOOTH_SPEED), SMOOTH_CYCLE,
+                            params)
 
 
 def smooth_trajectory(model: RobotModel, q: np.ndarray):
