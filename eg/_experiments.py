@@ -197,6 +197,9 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     world_obj[:3, :3] = delta[:3, :3] @ world_obj[:3, :3]
     world_obj[:2, 3] += delta[:2, 3]
     object_from_base = np.linalg.inv(world_obj) @ base_world
+    # The obstacles stay where they stood: in the moved object's frame (as the planner takes them) they move back.
+    moved_from_nominal = np.linalg.inv(world_obj) @ world_from_object
+    obstacles_obj = [o.copy().apply_transform(moved_from_nominal) for o in obstacles_obj]
     info: dict = {}
     if method == "electrostatic":
         plan = plan_transfer(demo, model, fld, prof, object_mesh=mesh, obstacles=obstacles_obj,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import trimesh
 
 from electrograsp import robots
 from electrograsp.errors import InvalidInputError
@@ -224,3 +225,25 @@ def test_the_planners_table_is_the_verifications_whatever_the_objects_yaw():
     # without the world pose: the table turns with the object (the object frame's own)
     np.testing.assert_allclose(_table_pose(table_z)[:3, :3], np.eye(3))
 
+
+
+def test_a_start_posture_inside_an_obstacle_is_moved_out_to_the_clearance(top_grasp):
+    """A box around the finger tips of the plan's start: the transfer's start is moved (least squares on the
+    signed distances) until every link clears it by the clearance asked, within the joint limits, and a start
+    already clear stays as it is."""
+    from electrograsp.transfer.plan import _clear_start
+    from electrograsp.transfer.scene import scene_obstacle
+
+    model, kin, _mesh, base, _table_z, q_plan, _obj, _scene = top_grasp
+    q0 = q_plan[0]
+    tip = kin.points(q0)[0][model.point_index("finger1_tip")]
+    pose = np.eye(4)
+    pose[:3, 3] = tip
+    box = scene_obstacle(trimesh.primitives.Box(extents=[0.04, 0.04, 0.04], transform=base @ pose), np.linalg.inv(base))
+    cm = CollisionModel(model, kin)
+    assert cm.obstacle_distances_batch(q0[None], [box], gradient=False).distance.min() < 0
+    clearance = 0.008
+    q = _clear_start(model, q0, [box], clearance)
+    assert cm.obstacle_distances_batch(q[None], [box], gradient=False).distance.min() >= clearance - 1e-4
+    assert (q >= model.lower).all() and (q <= model.upper).all()
+    assert np.array_equal(_clear_start(model, q, [box], clearance), q)

@@ -27,7 +27,7 @@ import trimesh
 from .. import robots
 from .._cache import atomic_write_bytes
 from ..errors import InvalidInputError
-from ..kinematics import Kinematics, obstacle_from_mesh
+from ..kinematics import CollisionModel, Kinematics, obstacle_from_mesh
 from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
@@ -61,6 +61,14 @@ log = logging.getLogger(__name__)
 SMOOTH_SPEED = 1.0
 #: Sampling period of the smoothed plan [s] (the FRI cycle; the hands are sampled from it).
 SMOOTH_CYCLE = 0.001
+#: Steps at most of the start posture's way out of the table and obstacles ...
+START_STEPS = 30
+#: ... each asking this much more than the clearance [m] (a step lands short where the distance curves) ...
+START_OVERSHOOT = 0.002
+#: ... damped by this [m^2] (lambda^2 of the least squares) ...
+START_DAMPING = 1e-4
+#: ... and the motion returns to the naive transfer's by this fraction of its slices.
+START_FADE = 0.3
 #: Knots of the smoothed plan (AICO slices kept, evenly spaced, the last always).
 SMOOTH_KNOTS = 20
 
@@ -100,6 +108,25 @@ def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, pro
     start = max(0.0, profile.finger_free_after - 0.25)
     blend = _smoothstep((s - start) / max(1.0 - start, 1e-9))[:, None]
     return carry + blend * (grasp - carry[-1])
+
+
+def _clear_start(model: RobotModel, q0: np.ndarray, scene: list, clearance: float) -> np.ndarray:
+    """``q0 (n,)`` moved (damped least squares on the signed distances and their gradients, START_STEPS at most)
+    until every link is ``clearance`` [m] off the ``scene`` obstacles (base frame); unchanged if it already is."""
+    if not scene:
+        return np.asarray(q0, float)
+    cm = CollisionModel(model)
+    q = np.asarray(q0, float).copy()
+    for _ in range(START_STEPS):
+        ds = cm.obstacle_distances_batch(q[None], scene, cutoff=clearance)
+        short = ds.distance[0] < clearance
+        if not short.any():
+            break
+        g, e = ds.gradient[0][short], clearance + START_OVERSHOOT - ds.distance[0][short]
+        q = np.clip(q + g.T @ np.linalg.solve(g @ g.T + START_DAMPING * np.eye(len(e)), e), model.lower, model.upper)
+    else:
+        log.warning("the start posture stays within %.1f mm of the table or an obstacle", 1e3 * clearance)
+    return q
 
 
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
@@ -273,6 +300,12 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     else:
         base = np.asarray(object_from_base, float)
     init = _naive_init(model, human, pairs, base, profile)
+    # The motion starts where the naive transfer puts the robot: out of the table and obstacles first (the robot
+    # cannot start inside them, and AICO holds the first slice fixed).
+    start = _clear_start(model, init[0], planning_scene(obstacles, np.linalg.inv(base), table, world),
+                         approach.scene_clearance)
+    fade = 1.0 - _smoothstep(np.linspace(0.0, 1.0, steps) / START_FADE)[:, None]
+    init = np.clip(init + fade * (start - init[0]), model.lower, model.upper)
     kin = Kinematics(model)
     robot_points = [p.robot for p in pairs]
     goal = human.select([p.human for p in pairs])  # the human partners' encoding: the targets
