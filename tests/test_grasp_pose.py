@@ -194,6 +194,23 @@ def test_depth_is_the_exact_depth_in_the_mesh_beyond_the_allowance(sphere3, sphe
         DepthMap(kin, sphere3, [link], np.zeros((1, 3)), np.eye(4), allowance=-0.001)
 
 
+def test_depth_maps_inside_test_is_the_objects_ray_parity(sphere3, sphere_radius):
+    """The depth map tells inside from outside by the closest triangle's plane (the ray test only near edges):
+    on points scattered through the sphere's box, most within a few mm of its surface, both agree."""
+    from electrograsp import robots
+    from electrograsp.kinematics import Kinematics
+
+    model = robots.load("schunk_sdh")
+    dm = DepthMap(Kinematics(model), sphere3, [0], np.zeros((1, 3)), np.eye(4))
+    rng = np.random.default_rng(3)
+    d = rng.normal(size=(600, 3))
+    r = sphere_radius * (1.0 + rng.uniform(-0.15, 0.15, size=600))
+    pts = np.vstack([d / np.linalg.norm(d, axis=1, keepdims=True) * r[:, None],
+                     rng.uniform(-sphere_radius, sphere_radius, size=(200, 3))])
+    near, tri, _ = sphere3.closest(pts)
+    np.testing.assert_array_equal(dm._inside(pts, near, tri), sphere3.inside(pts))
+
+
 def test_blend_ends_at_the_grasp_and_leaves_the_start_alone():
     q = np.linspace(0.0, 1.0, 21)[:, None] * np.array([[1.0, -2.0]])
     goal = np.array([1.5, -1.0])

@@ -64,11 +64,11 @@ DETOUR_TAIL = 0.3
 #: Postures checked between two knots of the reach (straight in joint space).
 REACH_CHECK_SUBSTEPS = 4
 #: A reach whose path comes too close between its knots is solved again on this many times the knots ...
-REACH_REFINE = 2
+REACH_REFINE = 4
 #: ... at most this many times.
-REACH_REFINEMENTS = 2
+REACH_REFINEMENTS = 1
 #: The smoothed reach is checked every this many samples against the object and the scene ...
-SMOOTH_CHECK_STRIDE = 10
+SMOOTH_CHECK_STRIDE = 25
 #: ... and a segment split (a knot halfway) where it comes this much closer [m] than its straight line may ...
 SMOOTH_TOL = 0.002
 #: ... at most this many times.

@@ -40,6 +40,10 @@ SURFACE_POTENTIAL = 1.0
 #: (``ChargedObject.interior_length``, 1 m as in the paper).
 INTERIOR_LENGTH = 1.0
 
+#: A closest point whose barycentric coordinates all exceed this lies inside its triangle (DepthMap: its plane
+#: tells the side); nearer an edge or vertex the ray-parity test does.
+FACE_INTERIOR = 1e-6
+
 #: The joint bounds of the least squares sit this far inside the model's limits [rad] (scipy needs the start
 #: strictly inside).
 BOUND_MARGIN = 1e-6
@@ -148,6 +152,7 @@ class DepthMap(AttachedPotentialMap):
             raise InvalidInputError(f"DepthMap allowance must be >= 0 [m], got {allowance!r}")
         self.obj = getattr(field, "obj", field)
         self.allowance = float(allowance)
+        self.bounds = np.asarray(self.obj.mesh.bounds, float)  # the object's box (field frame) [m]
 
     def evaluate(self, q):
         q = np.atleast_2d(q)
@@ -156,14 +161,34 @@ class DepthMap(AttachedPotentialMap):
         flat = pos.reshape(-1, 3)
         phi = np.zeros(len(flat))
         grad = np.zeros((len(flat), 3))
-        inside = np.flatnonzero(self.obj.inside(flat))
-        if len(inside):
-            near, _, d = self.obj.closest(flat[inside])
-            deep = d > self.allowance
-            rows = inside[deep]
-            phi[rows] = d[deep] - self.allowance
-            grad[rows] = (flat[rows] - near[deep]) / d[deep, None]  # deeper away from the closest surface point
+        lo, hi = self.bounds
+        rows = np.flatnonzero(((flat >= lo) & (flat <= hi)).all(axis=1))  # only those can be inside
+        if len(rows):
+            near, tri, d = self.obj.closest(flat[rows])
+            far = d > self.allowance  # the others cost nothing, inside or not
+            rows, near, tri, d = rows[far], near[far], tri[far], d[far]
+            inside = self._inside(flat[rows], near, tri)
+            rows, near, d = rows[inside], near[inside], d[inside]
+            phi[rows] = d - self.allowance
+            grad[rows] = (flat[rows] - near) / d[:, None]  # deeper away from the closest surface point
         return phi.reshape(k, m), np.einsum("kmx,kmxn->kmn", grad.reshape(k, m, 3), jac)
+
+    def _inside(self, pts: np.ndarray, near: np.ndarray, tri: np.ndarray) -> np.ndarray:
+        """(m,) bool: inside the (closed, outward) mesh. Where the closest point lies inside its triangle, the
+        side of that triangle's plane tells; on an edge or a vertex (where a face normal can mislead), the
+        object's ray-parity test."""
+        g = self.obj.geometry
+        v = g.verts[tri]
+        e0, e1, w = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0], near - v[:, 0]
+        d00, d01, d11 = (e0 * e0).sum(1), (e0 * e1).sum(1), (e1 * e1).sum(1)
+        d20, d21 = (w * e0).sum(1), (w * e1).sum(1)
+        den = d00 * d11 - d01 * d01
+        b1, b2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
+        face = np.minimum(np.minimum(b1, b2), 1.0 - b1 - b2) > FACE_INTERIOR
+        out = ((pts - near) * g.normal[tri]).sum(1) < 0.0
+        if (~face).any():
+            out[~face] = self.obj.inside(pts[~face])
+        return out
 
 
 def _surface_samples(kind: str, size, spacing: float = SAMPLE_SPACING) -> np.ndarray:

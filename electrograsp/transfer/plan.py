@@ -67,6 +67,8 @@ START_STEPS = 30
 START_OVERSHOOT = 0.002
 #: ... damped by this [m^2] (lambda^2 of the least squares) ...
 START_DAMPING = 1e-4
+#: ... and only for pairs whose distance some joint changes (summed gradient above this [m/rad]) ...
+START_MOVABLE = 1e-9
 #: ... and the motion returns to the naive transfer's by this fraction of its slices.
 START_FADE = 0.3
 #: Knots of the smoothed plan (AICO slices kept, evenly spaced, the last always).
@@ -119,7 +121,9 @@ def _clear_start(model: RobotModel, q0: np.ndarray, scene: list, clearance: floa
     q = np.asarray(q0, float).copy()
     for _ in range(START_STEPS):
         ds = cm.obstacle_distances_batch(q[None], scene, cutoff=clearance)
-        short = ds.distance[0] < clearance
+        # a link no joint moves (the arm's base on the table) cannot leave: only the others count
+        movable = np.abs(ds.gradient[0]).sum(axis=1) > START_MOVABLE
+        short = (ds.distance[0] < clearance) & movable
         if not short.any():
             break
         g, e = ds.gradient[0][short], clearance + START_OVERSHOOT - ds.distance[0][short]
