@@ -40,8 +40,8 @@ SURFACE_POTENTIAL = 1.0
 #: (``ChargedObject.interior_length``, 1 m as in the paper).
 INTERIOR_LENGTH = 1.0
 
-#: A closest point whose barycentric coordinates all exceed this lies inside its triangle (DepthMap: its plane
-#: tells the side); nearer an edge or vertex the ray-parity test does.
+#: A closest point's barycentric coordinate at most this is zero: the point is on an edge (one) or at a vertex
+#: (two) of its triangle (DepthMap picks the pseudo-normal that tells the side).
 FACE_INTERIOR = 1e-6
 
 #: The joint bounds of the least squares sit this far inside the model's limits [rad] (scipy needs the start
@@ -153,6 +153,7 @@ class DepthMap(AttachedPotentialMap):
         self.obj = getattr(field, "obj", field)
         self.allowance = float(allowance)
         self.bounds = np.asarray(self.obj.mesh.bounds, float)  # the object's box (field frame) [m]
+        self._pseudo = _pseudo_normals(self.obj)
 
     def evaluate(self, q):
         q = np.atleast_2d(q)
@@ -174,21 +175,65 @@ class DepthMap(AttachedPotentialMap):
         return phi.reshape(k, m), np.einsum("kmx,kmxn->kmn", grad.reshape(k, m, 3), jac)
 
     def _inside(self, pts: np.ndarray, near: np.ndarray, tri: np.ndarray) -> np.ndarray:
-        """(m,) bool: inside the (closed, outward) mesh. Where the closest point lies inside its triangle, the
-        side of that triangle's plane tells; on an edge or a vertex (where a face normal can mislead), the
-        object's ray-parity test."""
+        """(m,) bool: inside the (closed, outward) mesh, from the side of the closest point ``near`` on triangle
+        ``tri`` that ``pts`` lie on: along the face normal where ``near`` is inside the triangle, the
+        angle-weighted pseudo-normal on an edge or at a vertex (Baerentzen and Aanaes 2005: that sign is exact
+        for the closest point), or the object's ray-parity test without the mesh's vertex indices."""
         g = self.obj.geometry
+        if self._pseudo is None:
+            return self.obj.inside(pts)
+        edge_n, vert_n = self._pseudo
         v = g.verts[tri]
         e0, e1, w = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0], near - v[:, 0]
         d00, d01, d11 = (e0 * e0).sum(1), (e0 * e1).sum(1), (e1 * e1).sum(1)
         d20, d21 = (w * e0).sum(1), (w * e1).sum(1)
         den = d00 * d11 - d01 * d01
         b1, b2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
-        face = np.minimum(np.minimum(b1, b2), 1.0 - b1 - b2) > FACE_INTERIOR
-        out = ((pts - near) * g.normal[tri]).sum(1) < 0.0
-        if (~face).any():
-            out[~face] = self.obj.inside(pts[~face])
-        return out
+        bary = np.stack([1.0 - b1 - b2, b1, b2], axis=1)
+        small = bary <= FACE_INTERIOR
+        count = small.sum(axis=1)
+        normal = g.normal[tri].copy()
+        rows = np.flatnonzero(count == 1)  # on the edge opposite the vertex whose coordinate vanishes
+        normal[rows] = edge_n[tri[rows], small[rows].argmax(axis=1)]
+        rows = np.flatnonzero(count >= 2)  # at the vertex whose coordinate is ~1
+        normal[rows] = vert_n[tri[rows], bary[rows].argmax(axis=1)]
+        return ((pts - near) * normal).sum(axis=1) < 0.0
+
+
+def _pseudo_normals(obj) -> tuple[np.ndarray, np.ndarray] | None:
+    """Per triangle of ``obj.geometry``: the pseudo-normals (L, 3, 3) of its edges (the edge opposite corner k:
+    the sum of the two faces' normals) and of its corners (the angle-weighted sum of the normals around the
+    vertex); None where the object's mesh does not index the same triangles."""
+    g = obj.geometry
+    mesh = getattr(obj, "mesh", None)
+    if mesh is None or len(mesh.faces) != len(g.verts) or not np.allclose(mesh.vertices[mesh.faces], g.verts):
+        return None
+    faces = np.asarray(mesh.faces)
+    n = g.normal
+    # corner angles, then the angle-weighted normal of each vertex
+    a, b, c = g.verts[:, 0], g.verts[:, 1], g.verts[:, 2]
+
+    def angle(p, q, r):  # at p, between p->q and p->r
+        u, w = q - p, r - p
+        return np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), (u * w).sum(axis=1))
+
+    angles = np.stack([angle(a, b, c), angle(b, c, a), angle(c, a, b)], axis=1)
+    vn = np.zeros((len(mesh.vertices), 3))
+    np.add.at(vn, faces.reshape(-1), (angles[:, :, None] * n[:, None, :]).reshape(-1, 3))
+    vert_n = vn[faces]
+    # each edge's two faces: the edge opposite corner k joins corners k+1 and k+2
+    edges = np.stack([faces[:, [1, 2]], faces[:, [2, 0]], faces[:, [0, 1]]], axis=1).reshape(-1, 2)
+    key = np.sort(edges, axis=1)
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    sk = key[order]
+    same = (sk[1:] == sk[:-1]).all(axis=1)
+    edge_sum = np.repeat(n, 3, axis=0).copy()  # (3L, 3): each half-edge's own face normal
+    pair = np.flatnonzero(same)
+    i, j = order[pair], order[pair + 1]
+    own_i, own_j = edge_sum[i].copy(), edge_sum[j].copy()
+    edge_sum[i] += own_j
+    edge_sum[j] += own_i
+    return edge_sum.reshape(-1, 3, 3), vert_n
 
 
 def _surface_samples(kind: str, size, spacing: float = SAMPLE_SPACING) -> np.ndarray:
