@@ -247,3 +247,18 @@ def test_a_start_posture_inside_an_obstacle_is_moved_out_to_the_clearance(top_gr
     assert cm.obstacle_distances_batch(q[None], [box], gradient=False).distance.min() >= clearance - 1e-4
     assert (q >= model.lower).all() and (q <= model.upper).all()
     assert np.array_equal(_clear_start(model, q, [box], clearance), q)
+
+
+def test_moving_links_leave_out_the_base_only():
+    """The LWR4's base link is the one link no joint moves: a distance of it is a constant no plan can change."""
+    from electrograsp.transfer._joints import moving_links
+
+    model = robots.load("lwr4_sdh")
+    moving = moving_links(model)
+    still = [n for n in model.link_names if n not in moving]
+    assert "lwr4_base_link" in still and "sdh_thumb_distal_link" in moving and "lwr4_link_1" in moving
+    kin = Kinematics(model)
+    q = model.home + 0.1
+    for name in still:  # the left-out links do not move with any joint
+        i = model.link_index(name)
+        np.testing.assert_allclose(kin.link_poses(q)[0][i], kin.link_poses(model.home)[0][i], atol=1e-12)

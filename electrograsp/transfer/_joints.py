@@ -12,7 +12,7 @@ import numpy as np
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 
-__all__ = ["arm_joints", "finger_links", "hand_joints", "hand_links", "rigid_links"]
+__all__ = ["arm_joints", "finger_links", "hand_joints", "hand_links", "moving_links", "rigid_links"]
 
 
 def arm_joints(model: RobotModel, kinematics: Kinematics | None = None) -> np.ndarray:
@@ -59,3 +59,12 @@ def rigid_links(model: RobotModel) -> list[str]:
     hand_cols = [j for j, name in enumerate(model.joint_names) if name not in arm]
     moved = kin.ancestors[:, hand_cols].any(axis=1) if hand_cols else np.zeros(len(model.link_names), bool)
     return [name for name, m in zip(model.link_names, moved, strict=True) if not m]
+
+
+def moving_links(model: RobotModel, kinematics: Kinematics | None = None) -> list[str]:
+    """Links some actuated joint moves: all but the base and what is fixed to it (an arm's base link stands on
+    the table by construction: a distance of it is a constant no plan can change)."""
+    kin = kinematics or Kinematics(model)
+    cols = [model.joint_names.index(n) for n in model.actuated]
+    moved = kin.ancestors[:, cols].any(axis=1)
+    return [name for name, m in zip(model.link_names, moved, strict=True) if m]

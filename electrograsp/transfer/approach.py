@@ -37,7 +37,7 @@ from ..kinematics import Kinematics
 from ..kinematics.collision import CollisionModel, Obstacle
 from ..kinematics.model import RobotModel
 from ._ik import track
-from ._joints import arm_joints, hand_joints
+from ._joints import arm_joints, hand_joints, moving_links
 from .baselines import closing_direction
 
 __all__ = ["ApproachParams", "Execution", "execute_grasp", "smooth_execution"]
@@ -290,7 +290,7 @@ def _retreat_directions(normal: np.ndarray, centre_z: float, table_z: float, p: 
     return out
 
 
-def _reach_clearance(cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle]) -> np.ndarray:
+def _reach_clearance(cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle], prims=None) -> np.ndarray:
     """(O,) the least distance [m] of any link to each of ``obstacles`` along the reach's knots and
     REACH_CHECK_SUBSTEPS postures (straight, joint space) between each two: the smoothed trajectory runs within
     each segment's box, close to that line, and a knot-only check misses a finger swept through the object
@@ -298,8 +298,8 @@ def _reach_clearance(cm: CollisionModel, reach: np.ndarray, obstacles: list[Obst
     t = np.linspace(0.0, 1.0, REACH_CHECK_SUBSTEPS + 1)[:-1]
     dense = (reach[:-1, None, :] + t[None, :, None] * np.diff(reach, axis=0)[:, None, :]).reshape(-1, reach.shape[1])
     dense = np.vstack([dense, reach[-1:]])
-    return np.array([cm.obstacle_distances_batch(dense, [o], gradient=False, cutoff=PRESHAPE_CUTOFF).distance.min()
-                     for o in obstacles])
+    return np.array([cm.obstacle_distances_batch(dense, [o], gradient=False, cutoff=PRESHAPE_CUTOFF,
+                                                 prims=prims).distance.min() for o in obstacles])
 
 
 def _refine(reach: np.ndarray, k: int) -> np.ndarray:
@@ -338,10 +338,12 @@ def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obst
     from ..planning.task import PostureMap
 
     n = model.dof
+    moving = moving_links(model, cm.kin)  # the arm's base stands on the table: no plan moves it off
+    prims = cm.prims_of(moving)
     col = CollisionMap(model, obstacles, safe_distance=p.reach_safe_distance,
-                       min_distance=0.5 * p.reach_safe_distance, collision=cm)
-    ends = [cm.obstacle_distances_batch(reach[[0, -1]], [o], gradient=False, cutoff=PRESHAPE_CUTOFF).distance.min()
-            for o in obstacles]
+                       min_distance=0.5 * p.reach_safe_distance, collision=cm, links=moving)
+    ends = [cm.obstacle_distances_batch(reach[[0, -1]], [o], gradient=False, cutoff=PRESHAPE_CUTOFF,
+                                        prims=prims).distance.min() for o in obstacles]
     need = np.minimum(p.reach_min_clearance, ends)  # per obstacle
     tasks = [Task(PostureMap(n), rho=p.reach_goal, target=reach[-1], final_only=True, name="pre_grasp"),
              Task(col, rho=p.reach_collision, target=np.zeros(col.dim), name="collision"),
@@ -354,7 +356,7 @@ def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obst
                    W=np.eye(n) * p.reach_prior * k, tasks=tasks, init=init).solve()
         out = np.clip(res.q, model.lower, model.upper)
         out[-1] = reach[-1]
-        short = float((_reach_clearance(cm, out, obstacles) - need).min())  # >= 0: clear of everything
+        short = float((_reach_clearance(cm, out, obstacles, prims) - need).min())  # >= 0: clear of everything
         if best is None or short > best[0]:
             best = (short, out)
         if short >= 0:
@@ -438,10 +440,10 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     return Execution(q, len(reach) - 1, len(reach) - 1 + len(line) - 1, q_open, q_grasp, -back, clear)
 
 
-def _per_obstacle(cm: CollisionModel, qs: np.ndarray, obstacles: list[Obstacle]) -> np.ndarray:
-    """(len(qs), O) the least distance [m] of any link to each obstacle at each posture."""
-    return np.stack([cm.obstacle_distances_batch(qs, [o], gradient=False, cutoff=PRESHAPE_CUTOFF).distance.min(axis=1)
-                     for o in obstacles], axis=1)
+def _per_obstacle(cm: CollisionModel, qs: np.ndarray, obstacles: list[Obstacle], prims=None) -> np.ndarray:
+    """(len(qs), O) the least distance [m] of the links ``prims`` (default all) to each obstacle at each posture."""
+    return np.stack([cm.obstacle_distances_batch(qs, [o], gradient=False, cutoff=PRESHAPE_CUTOFF,
+                                                 prims=prims).distance.min(axis=1) for o in obstacles], axis=1)
 
 
 def smooth_execution(model: RobotModel, ex: Execution, obstacles: list[Obstacle], limits, cycle: float,
@@ -456,6 +458,7 @@ def smooth_execution(model: RobotModel, ex: Execution, obstacles: list[Obstacle]
     from ..planning import smooth
 
     cm = CollisionModel(model)
+    prims = cm.prims_of(moving_links(model, cm.kin))
     q, pre, contact = np.asarray(ex.q, float), ex.pre_grasp, ex.contact
     t = np.linspace(0.0, 1.0, REACH_CHECK_SUBSTEPS + 1)
     for attempt in range(SMOOTH_REFINEMENTS + 1):
@@ -465,9 +468,9 @@ def smooth_execution(model: RobotModel, ex: Execution, obstacles: list[Obstacle]
         at = np.round(np.asarray(traj.knot_times) / cycle).astype(int)
         idx = np.arange(0, at[pre] + 1, SMOOTH_CHECK_STRIDE)
         seg = np.clip(np.searchsorted(at, idx, side="right") - 1, 0, pre - 1)
-        got = _per_obstacle(cm, np.asarray(traj.q)[idx], obstacles)
+        got = _per_obstacle(cm, np.asarray(traj.q)[idx], obstacles, prims)
         line = (q[:pre, None, :] + t[None, :, None] * (q[1:pre + 1] - q[:pre])[:, None, :]).reshape(-1, q.shape[1])
-        straight = _per_obstacle(cm, line, obstacles).reshape(pre, len(t), -1).min(axis=1)
+        straight = _per_obstacle(cm, line, obstacles, prims).reshape(pre, len(t), -1).min(axis=1)
         need = np.minimum(params.reach_min_clearance, straight) - SMOOTH_TOL  # (pre, O)
         short = got < need[seg]
         bad = np.unique(seg[short.any(axis=1)])

@@ -32,7 +32,7 @@ from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
-from ._joints import finger_links, hand_links, rigid_links
+from ._joints import finger_links, hand_links, moving_links, rigid_links
 from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
 from .correspondence import PointPair, point_pairs
@@ -346,8 +346,11 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
         # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
         scene = planning_scene(obstacles, inv, table, world)
+        # Links no joint moves (the arm's base on the table) are left out: a constant cost only blunts the solvers'
+        # relative stopping tests (scipy's ftol), and nothing can lower it.
+        movable = moving_links(model, kin)
         obs = CollisionMap(model, scene, safe_distance=profile.finger_safe_distance,
-                           min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm)
+                           min_distance=0.5 * profile.finger_safe_distance, collision=obj.cm, links=movable)
         tasks.append(Task(obs, rho=profile.collision, target=np.zeros(obs.dim), name="collision_obstacles"))
     if profile.force_closure > 0:
         fc = ForceClosureMap(model, field_, robot_points, mu=profile.mu, kinematics=kin, base_pose=base)
@@ -356,7 +359,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     grasp_tasks = list(tasks)  # the grasp posture's: the same targets and hinges, the limits as bounds
     if profile.collision > 0 and fingers and grasp.scene_clearance > 0:
         room = CollisionMap(model, scene, safe_distance=grasp.scene_clearance, min_distance=0.5 * grasp.scene_clearance,
-                            collision=obj.cm)
+                            collision=obj.cm, links=movable)
         grasp_tasks.append(Task(room, rho=profile.collision, target=np.zeros(room.dim), final_only=True,
                                 name="fingers_room"))
     if profile.collision > 0 and grasp.penetration > 0:  # the palm's surface, the fingers' cores
