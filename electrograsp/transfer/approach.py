@@ -14,7 +14,10 @@ A robot grasp is therefore executed in stages, as real grasp pipelines do:
    or the arm would touch the table or an obstacle on it, the line is tilted halfway up, then straight up,
    and the best of them kept.
 3. **Reach.** The planned motion, shifted in joint space by a smooth blend so that it ends at the
-   pre-grasp with the hand open, instead of at the grasp.
+   pre-grasp with the hand open, instead of at the grasp, then re-planned by AICO around the object and the
+   scene; where its path between knots still comes too close, on 4x the knots, then from further back along
+   the approach line (a detour). :func:`smooth_execution` splits the segments ruckig's time-synchronised
+   path bends into the object.
 4. **Approach** along the line, hand open; then **close** the fingers from ``q_open`` to ``contact_gap``
    short of the object: the force-limited closing of the verification (or the real hand's grip command)
    takes it from there.
@@ -290,23 +293,19 @@ def _retreat_directions(normal: np.ndarray, centre_z: float, table_z: float, p: 
     return out
 
 
-def _reach_clearance(cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle], prims=None) -> np.ndarray:
-    """(O,) the least distance [m] of any link to each of ``obstacles`` along the reach's knots and
-    REACH_CHECK_SUBSTEPS postures (straight, joint space) between each two: the smoothed trajectory runs within
-    each segment's box, close to that line, and a knot-only check misses a finger swept through the object
-    between two."""
-    t = np.linspace(0.0, 1.0, REACH_CHECK_SUBSTEPS + 1)[:-1]
-    dense = (reach[:-1, None, :] + t[None, :, None] * np.diff(reach, axis=0)[:, None, :]).reshape(-1, reach.shape[1])
-    dense = np.vstack([dense, reach[-1:]])
-    return np.array([cm.obstacle_distances_batch(dense, [o], gradient=False, cutoff=PRESHAPE_CUTOFF,
-                                                 prims=prims).distance.min() for o in obstacles])
-
-
 def _refine(reach: np.ndarray, k: int) -> np.ndarray:
     """The reach with k - 1 knots evenly (straight, joint space) between each two: k times the segments."""
     t = np.linspace(0.0, 1.0, k + 1)[:-1]
     out = (reach[:-1, None, :] + t[None, :, None] * np.diff(reach, axis=0)[:, None, :]).reshape(-1, reach.shape[1])
     return np.vstack([out, reach[-1:]])
+
+
+def _reach_clearance(cm: CollisionModel, reach: np.ndarray, obstacles: list[Obstacle], prims=None) -> np.ndarray:
+    """(O,) the least distance [m] of the links ``prims`` to each of ``obstacles`` along the reach's knots and
+    REACH_CHECK_SUBSTEPS postures (straight, joint space) between each two: the smoothed trajectory runs within
+    each segment's box, close to that line, and a knot-only check misses a finger swept through the object
+    between two."""
+    return _per_obstacle(cm, _refine(reach, REACH_CHECK_SUBSTEPS), obstacles, prims).min(axis=0)
 
 
 def _detour(start: np.ndarray, far: np.ndarray, q_pre: np.ndarray, knots: int, hand: np.ndarray,
@@ -342,9 +341,7 @@ def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obst
     prims = cm.prims_of(moving)
     col = CollisionMap(model, obstacles, safe_distance=p.reach_safe_distance,
                        min_distance=0.5 * p.reach_safe_distance, collision=cm, links=moving)
-    ends = [cm.obstacle_distances_batch(reach[[0, -1]], [o], gradient=False, cutoff=PRESHAPE_CUTOFF,
-                                        prims=prims).distance.min() for o in obstacles]
-    need = np.minimum(p.reach_min_clearance, ends)  # per obstacle
+    need = np.minimum(p.reach_min_clearance, _per_obstacle(cm, reach[[0, -1]], obstacles, prims).min(axis=0))
     tasks = [Task(PostureMap(n), rho=p.reach_goal, target=reach[-1], final_only=True, name="pre_grasp"),
              Task(col, rho=p.reach_collision, target=np.zeros(col.dim), name="collision"),
              Task(JointLimitMap(model), rho=1e4, target=np.zeros(n), name="limits")]
