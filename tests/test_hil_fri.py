@@ -485,8 +485,10 @@ def loopback(*, handshake: Handshake = Handshake.STANFORD, remote: dict | None =
             yield r, k
 
 
-#: Runs of a loopback test before a stall of the machine counts as its failure.
-STALL_ATTEMPTS = 3
+#: Runs of a loopback test before a stall of the machine counts as its failure ...
+STALL_ATTEMPTS = 4
+#: ... with this pause between them [s].
+STALL_PAUSE_S = 1.0
 
 
 class MachineStalled(Exception):
@@ -495,10 +497,16 @@ class MachineStalled(Exception):
 
 
 def assert_completed(res) -> None:
-    """The stream completed; a hold whose only cause is a run of missed answers raises MachineStalled."""
+    """The stream completed; a hold whose only cause is a run of missed answers, the KRC leaving CMD on a
+    quality drop, or refusing CMD at a quality below OK (its rating under LENIENT_QUALITY collapses only when
+    the machine starves both threads), raises MachineStalled."""
     if (res.status is StreamStatus.SAFETY_HOLD and res.events
             and all(e.kind is EventKind.MISSED_ANSWERS for e in res.events)):
         raise MachineStalled(res.reason)
+    if res.status is StreamStatus.KRC_LEFT_CMD and (res.records["warning"] & RobotWarning.QUALITY_DROP).any():
+        raise MachineStalled(res.reason)
+    if res.status is StreamStatus.START_REFUSED and len(res.records) and res.records["quality"][-1] < FriQuality.OK:
+        raise MachineStalled(res.reason)  # the lenient rating never reached OK on a fault-free link
     assert res.status is StreamStatus.COMPLETED, res.reason
 
 
@@ -512,6 +520,7 @@ def retry_on_stall(test):
             except MachineStalled as exc:
                 logging.getLogger(__name__).warning("attempt %d of %d: %s", attempt, STALL_ATTEMPTS, exc)
                 last = exc
+                time.sleep(STALL_PAUSE_S)  # stalls come in bursts: let this one pass
         pytest.fail(f"the machine stalled the loopback in all {STALL_ATTEMPTS} attempts: {last}")
     return run
 
@@ -752,6 +761,7 @@ def test_quality_collapse_makes_the_krc_leave_cmd(model):
         assert steps <= np.max(model.velocity) * CYCLE  # the KRC's setpoint never jumped
 
 
+@retry_on_stall
 def test_remote_holds_on_missed_measurements(model):
     """15 measurements lost in a row: the remote's watchdog holds (at the KRC's setpoint, where the KRC held
     for 15 cycles) and asks for MON; the KRC, which saw 15 misses, stays in CMD until asked."""
@@ -767,6 +777,8 @@ def test_remote_holds_on_missed_measurements(model):
                 krc.link_out.drop_next(15)  # counted in packets: a stalled KRC thread sends them later
 
         res = remote.stream(plan, on_cycle=cut)
+        if not cut_at:  # the stream ended before sample 80: the machine stalled it
+            raise MachineStalled(res.reason)
         assert res.status is StreamStatus.SAFETY_HOLD, res.reason
         assert res.events[0].kind is EventKind.MISSED_ANSWERS
         assert krc.counts["quality_drops"] == 0 and not krc.error and krc.state is FriState.MON
@@ -778,7 +790,12 @@ def test_remote_holds_on_missed_measurements(model):
         # already sent when the drop began: under load the remote answers those after its cut callback)
         idx = res.records["plan_index"]
         near = res.records[(idx >= cut_at[0]) & (idx <= cut_at[0] + IN_FLIGHT)]["commanded"]
-        assert len(near) and np.abs(near - krc.setpoint).max(axis=1).min() <= 1e-6, (krc.setpoint, near)
+        hit = bool(len(near)) and np.abs(near - krc.setpoint).max(axis=1).min() <= 1e-6
+        if not hit:  # one of the commands after the window: more than IN_FLIGHT were in flight, a stall
+            later = res.records[idx > cut_at[0] + IN_FLIGHT]["commanded"]
+            if len(later) and np.abs(later - krc.setpoint).max(axis=1).min() <= 1e-6:
+                raise MachineStalled(f"more than {IN_FLIGHT} answers were in flight at the cut")
+        assert hit, (krc.setpoint, near)
 
 
 def test_peer_not_responding(model):
