@@ -67,8 +67,6 @@ START_STEPS = 30
 START_OVERSHOOT = 0.002
 #: ... damped by this [m^2] (lambda^2 of the least squares) ...
 START_DAMPING = 1e-4
-#: ... and only for pairs whose distance some joint changes (summed gradient above this [m/rad]) ...
-START_MOVABLE = 1e-9
 #: ... and the motion returns to the naive transfer's by this fraction of its slices.
 START_FADE = 0.3
 #: Knots of the smoothed plan (AICO slices kept, evenly spaced, the last always).
@@ -118,12 +116,11 @@ def _clear_start(model: RobotModel, q0: np.ndarray, scene: list, clearance: floa
     if not scene:
         return np.asarray(q0, float)
     cm = CollisionModel(model)
+    prims = cm.prims_of(moving_links(model, cm.kin))  # the arm's base on the table cannot leave it
     q = np.asarray(q0, float).copy()
     for _ in range(START_STEPS):
-        ds = cm.obstacle_distances_batch(q[None], scene, cutoff=clearance)
-        # a link no joint moves (the arm's base on the table) cannot leave: only the others count
-        movable = np.abs(ds.gradient[0]).sum(axis=1) > START_MOVABLE
-        short = (ds.distance[0] < clearance) & movable
+        ds = cm.obstacle_distances_batch(q[None], scene, cutoff=clearance, prims=prims)
+        short = ds.distance[0] < clearance
         if not short.any():
             break
         g, e = ds.gradient[0][short], clearance + START_OVERSHOOT - ds.distance[0][short]
@@ -306,8 +303,9 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     init = _naive_init(model, human, pairs, base, profile)
     # The motion starts where the naive transfer puts the robot: out of the table and obstacles first (the robot
     # cannot start inside them, and AICO holds the first slice fixed).
-    start = _clear_start(model, init[0], planning_scene(obstacles, np.linalg.inv(base), table, world),
-                         approach.scene_clearance)
+    inv = np.linalg.inv(base)
+    scene = planning_scene(obstacles, inv, table, world)  # the table and obstacles, base frame
+    start = _clear_start(model, init[0], scene, approach.scene_clearance)
     fade = 1.0 - _smoothstep(np.linspace(0.0, 1.0, steps) / START_FADE)[:, None]
     init = np.clip(init + fade * (start - init[0]), model.lower, model.upper)
     kin = Kinematics(model)
@@ -327,7 +325,6 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         cov = CoverageMap(model, field_, weights=parts, kinematics=kin, base_pose=base)
         tasks.append(Task(cov, rho=profile.coverage * w, target=(profile.coverage_scale * goal.coverage)[:, None],
                           name="coverage"))
-    inv = np.linalg.inv(base)
 
     if profile.collision > 0:
         rigid = rigid_links(model)
@@ -344,8 +341,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                                 min_distance=0.5 * profile.finger_safe_distance, links=fingers, collision=obj.cm)
             early = profile.collision * (np.linspace(0.0, 1.0, steps) < profile.finger_free_after)
             tasks.append(Task(fmap, rho=early, target=np.zeros(fmap.dim), name="collision_fingers"))
-        # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object).
-        scene = planning_scene(obstacles, inv, table, world)
+        # The table the object stands on (as the verification's: TABLE_EXTENTS, centred under the object): scene.
         # Links no joint moves (the arm's base on the table) are left out: a constant cost only blunts the solvers'
         # relative stopping tests (scipy's ftol), and nothing can lower it.
         movable = moving_links(model, kin)
