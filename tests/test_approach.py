@@ -26,6 +26,9 @@ GRASP_HEIGHT = 0.02
 SINK_M = 0.05
 #: Knots of that plan's reach before refinement.
 COARSE_REACH_KNOTS = 4
+#: How far the too-deep grasp's palm sits below the set-up's [m]: no opening of the fingers then keeps them out of
+#: the sphere; at NEAR_M they pass it, closer than the clearance.
+DEEP_M, NEAR_M = 0.03, 0.02
 
 
 @pytest.fixture(scope="module")
@@ -137,6 +140,40 @@ def test_a_plan_through_the_object_gets_a_reach_around_it(top_grasp):
     assert d > p.reach_min_clearance - LINE_TOL
 
 
+def test_a_grasp_no_pre_shape_clears_backs_off_along_the_approach(top_grasp):
+    """The palm planned DEEP_M too deep: every opening of the fingers leaves them in the sphere (checked with the
+    back-off off). The executed grasp backs off straight along the approach line, by at most max_backoff,
+    until the open hand clears it by the clearance. At NEAR_M the open hand passes closer than the clearance
+    but outside: the planned grasp is kept."""
+    model, kin, _mesh, base, table_z, q_plan, obj, scene = top_grasp
+    gc = model.config["grasp_center"]
+    links = np.array([model.link_index(gc["link"])])
+    offs = np.asarray(gc["offset"], float)[None]
+    at = kin.attached(q_plan[-1], links, offs, jacobian=False)[0][0] @ base[:3, :3].T + base[:3, 3]
+
+    def centre(q):
+        return kin.attached(q, links, offs, jacobian=False)[0][0][0] @ base[:3, :3].T + base[:3, 3]
+
+    p = ApproachParams()
+    for sink in (DEEP_M, NEAR_M):
+        down = at[None] + np.linspace(0.0, 1.0, 10)[:, None, None] * np.array([0.0, 0.0, -sink])
+        grasp = track(model, kin, links, offs, down, np.ones(1), q_plan[-1], base_pose=base)[-1]
+        plan = q_plan[0] + np.linspace(0.0, 1.0, len(q_plan))[:, None] * (grasp - q_plan[0])
+        stuck = execute_grasp(model, plan, obj, base_pose=base, table_z=table_z, scene=scene,
+                              params=ApproachParams(max_backoff=0.0))
+        ex = execute_grasp(model, plan, obj, base_pose=base, table_z=table_z, scene=scene, params=p)
+        shift = centre(ex.q[ex.contact]) - centre(grasp)
+        if sink == DEEP_M:
+            assert stuck.finger_clearance < 0.0  # the set-up's premise
+            assert ex.finger_clearance >= p.clearance - 1e-6
+            assert 0.0 < np.linalg.norm(shift) <= p.max_backoff + LINE_TOL
+            assert shift / np.linalg.norm(shift) @ ex.retreat_direction < -0.99  # out along the line (top: up)
+        else:
+            assert 0.0 < stuck.finger_clearance < p.clearance
+            assert ex.finger_clearance == stuck.finger_clearance
+            assert np.linalg.norm(shift) < LINE_TOL
+
+
 def test_bad_plans_and_parameters_are_refused(top_grasp):
     model, _kin, _mesh, base, table_z, q_plan, obj, _scene = top_grasp
     with pytest.raises(InvalidInputError, match="q_plan of shape"):
@@ -145,6 +182,8 @@ def test_bad_plans_and_parameters_are_refused(top_grasp):
         ApproachParams(contact_gap=0.02, clearance=0.01)
     with pytest.raises(InvalidInputError, match="retreat"):
         ApproachParams(retreat=0.0)
+    with pytest.raises(InvalidInputError, match="max_backoff"):
+        ApproachParams(max_backoff=-0.01)
 
 
 def test_standing_frame_levels_the_bottoms_and_moved_round_trips():

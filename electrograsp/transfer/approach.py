@@ -76,6 +76,8 @@ SMOOTH_CHECK_STRIDE = 25
 SMOOTH_TOL = 0.002
 #: ... at most this many times.
 SMOOTH_REFINEMENTS = 3
+#: A grasp whose pre-shape cannot clear the object backs off along the approach line at most this many times.
+BACKOFF_STEPS = 2
 #: When no pre-shape clears everything, this many (the farthest from the object at the grasp) are compared
 #: along the line.
 FALLBACK_CANDIDATES = 32
@@ -103,6 +105,11 @@ class ApproachParams:
     reach_goal: float = 1e4  # rho of the pre-grasp posture at the reach's end [1/rad^2]
     reach_prior: float = 1e3  # W = reach_prior x I: smoothness of the reach
     reach_iterations: int = 15  # AICO sweeps of the reach at most
+    max_backoff: float = 0.03  # [m] farthest the grasp backs off along the approach line when no pre-shape clears
+    #   the object at the planned grasp (0: never; then the approach pushes the object)
+    backoff_below: float = 0.0  # [m] ... which it does only when the pre-shape's clearance is below this (the open
+    #   hand cuts into the object): one that passes closer than ``clearance`` but outside keeps the planned grasp
+    #   (backing off by a few mm turned held SDH grasps of the sphere, bottle and can into slips)
     approach_knots: int = 6  # knots of the straight approach
     close_knots: int = 3  # knots of the closing
 
@@ -113,6 +120,8 @@ class ApproachParams:
         if not 0 <= self.contact_gap < self.clearance:
             raise InvalidInputError("ApproachParams needs 0 <= contact_gap < clearance, got "
                                     f"{self.contact_gap!r} and {self.clearance!r}")
+        if self.max_backoff < 0:
+            raise InvalidInputError(f"ApproachParams.max_backoff must be >= 0, got {self.max_backoff!r}")
         for name in ("open_samples", "reach_knots", "approach_knots", "close_knots"):
             if getattr(self, name) < 2:
                 raise InvalidInputError(f"ApproachParams.{name} must be >= 2, got {getattr(self, name)!r}")
@@ -395,26 +404,53 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     fixed[:, hand] = q_grasp[hand]  # the line moves the arm only: the palm's points do not depend on the fingers
     moved = {name for _, names in fingers for name in names}
     rigid = cm.prims_of([n for n in model.link_names if n not in moved])
-    openings = _openings(model, cm, q_grasp, closing, fingers, obj, list(scene), params)
-    best = None
-    for back in _retreat_directions(normal, pts[0][2], table_z, params):
-        targets = ref[None] + (steps[:, None, None] * params.retreat) * back[None, None, :]
-        line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
-                     fixed=fixed)[::LINE_SUBSTEPS][::-1]
-        q_open, q_contact, clear = _open_hand(model, cm, q_grasp, openings, obj, list(scene), params,
-                                              line_arm=line[::-1])
-        line[:, hand] = q_open[hand]
-        room = (cm.obstacle_distances_batch(line, list(scene), gradient=False, prims=rigid).distance.min()
-                if scene and len(rigid) else np.inf)
-        # how far the worse of the two falls short (>= 0: the line is clear for the open hand and the arm)
-        score = min(clear - params.clearance, room - params.scene_clearance)
-        if best is None or score > best[0]:
-            best = (score, back, line, q_open, q_contact, clear)
-        if score >= 0:
+
+    def approach_line(q_grasp: np.ndarray, ref: np.ndarray, directions: list[np.ndarray]):
+        """(score, back, line, q_open, q_contact, clear) of the best of ``directions`` for the grasp ``q_grasp``
+        (its palm points at ``ref``): the first that clears everything, else the least short of it."""
+        openings = _openings(model, cm, q_grasp, closing, fingers, obj, list(scene), params)
+        best = None
+        for back in directions:
+            targets = ref[None] + (steps[:, None, None] * params.retreat) * back[None, None, :]
+            line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
+                         fixed=fixed)[::LINE_SUBSTEPS][::-1]
+            q_open, q_contact, clear = _open_hand(model, cm, q_grasp, openings, obj, list(scene), params,
+                                                  line_arm=line[::-1])
+            line[:, hand] = q_open[hand]
+            room = (cm.obstacle_distances_batch(line, list(scene), gradient=False, prims=rigid).distance.min()
+                    if scene and len(rigid) else np.inf)
+            # how far the worse of the two falls short (>= 0: the line is clear for the open hand and the arm)
+            score = min(clear - params.clearance, room - params.scene_clearance)
+            if best is None or score > best[0]:
+                best = (score, back, line, q_open, q_contact, clear)
+            if score >= 0:
+                break
+        return best
+
+    _, back, line, q_open, q_contact, clear = approach_line(
+        q_grasp, ref, _retreat_directions(normal, pts[0][2], table_z, params))
+    # No pre-shape keeps the open hand out of the object (a link the fingers' opening does not move away sits in
+    # it): the grasp backs off along the approach line by the shortfall to the clearance, and the closing, which
+    # goes on until the grip's force limit stops it, makes up the difference.
+    backed = 0.0
+    for _ in range(BACKOFF_STEPS if clear < params.backoff_below else 0):
+        need = min(params.clearance - clear, params.max_backoff - backed)
+        if need <= 0:
             break
-    _, back, line, q_open, q_contact, clear = best
+        shifted = ref + (backed + need) * back
+        q_back = track(model, kin, links, offs, shifted[None], np.ones(3), q_grasp, base_pose=base_pose,
+                       fixed=fixed[:1])[0]
+        cand = approach_line(q_back, shifted, [back])
+        if cand[5] <= clear:
+            break
+        backed += need
+        ref = shifted
+        _, back, line, q_open, q_contact, clear = cand
+        log.debug("grasp backed off %.1f mm along the approach: pre-shape clearance %.1f mm", 1e3 * backed,
+                  1e3 * clear)
     q_pre = line[0]
-    # The reach: the plan shifted (smoothly, from nothing at the start) to end at the pre-grasp.
+    # The reach: the plan shifted (smoothly, from nothing at the start) to end at the pre-grasp (``ref`` the palm's
+    # points at the executed grasp from here on).
     idx = np.unique(np.linspace(0, len(q_plan) - 1, params.reach_knots).round().astype(int))
     s = idx / (len(q_plan) - 1)
     blend = _smoothstep(s / params.shift_by)[:, None]
