@@ -12,7 +12,9 @@ A robot grasp is therefore executed in stages, as real grasp pipelines do:
    ``scene_clearance``, at the grasp and all along the line (an open finger wrapped behind the object
    sweeps through it as the palm comes in); the open hand is ``q_open``. If no opening clears that line,
    or the arm would touch the table or an obstacle on it, the line is tilted halfway up, then straight up,
-   and the best of them kept.
+   and the best of them kept. If even the best leaves the open hand in (or within ``backoff_below`` of) the
+   object, a link the opening does not move away is in it: the grasp backs off along the line by the
+   shortfall to ``clearance`` (at most ``max_backoff``), and the closing makes up the gap.
 3. **Reach.** The planned motion, shifted in joint space by a smooth blend so that it ends at the
    pre-grasp with the hand open, instead of at the grasp, then re-planned by AICO around the object and the
    scene; where its path between knots still comes too close, on 4x the knots, then from further back along
@@ -107,9 +109,10 @@ class ApproachParams:
     reach_iterations: int = 15  # AICO sweeps of the reach at most
     max_backoff: float = 0.03  # [m] farthest the grasp backs off along the approach line when no pre-shape clears
     #   the object at the planned grasp (0: never; then the approach pushes the object)
-    backoff_below: float = 0.0  # [m] ... which it does only when the pre-shape's clearance is below this (the open
-    #   hand cuts into the object): one that passes closer than ``clearance`` but outside keeps the planned grasp
-    #   (backing off by a few mm turned held SDH grasps of the sphere, bottle and can into slips)
+    backoff_below: float = 0.003  # [m] ... which it does only when the pre-shape's clearance is below this (about
+    #   the simulated object's convex decomposition's error: the open hand may touch it): one that passes farther
+    #   keeps the planned grasp (backing off SDH grasps of the sphere, bottle and can that passed 3-7 mm off turned
+    #   holds into slips; the Shadow's thumb, 0-3 mm off in the planner, hit the simulated bottle)
     approach_knots: int = 6  # knots of the straight approach
     close_knots: int = 3  # knots of the closing
 
