@@ -78,8 +78,13 @@ SMOOTH_CHECK_STRIDE = 25
 SMOOTH_TOL = 0.002
 #: ... at most this many times.
 SMOOTH_REFINEMENTS = 3
-#: A grasp whose pre-shape cannot clear the object backs off along the approach line at most this many times.
-BACKOFF_STEPS = 2
+#: A grasp whose pre-shape cannot clear the object backs off along the approach line at most this many times,
+#: each step aiming this far past the clearance [m] ...
+BACKOFF_STEPS = 4
+BACKOFF_MARGIN = 0.001
+#: ... at the clearance gained per metre of the step before, at least this (a link met at a slant gains less
+#: than the palm moves).
+BACKOFF_MIN_RATE = 0.2
 #: When no pre-shape clears everything, this many (the farthest from the object at the grasp) are compared
 #: along the line.
 FALLBACK_CANDIDATES = 32
@@ -435,17 +440,18 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     # No pre-shape keeps the open hand out of the object (a link the fingers' opening does not move away sits in
     # it): the grasp backs off along the approach line by the shortfall to the clearance, and the closing, which
     # goes on until the grip's force limit stops it, makes up the difference.
-    backed = 0.0
+    backed, rate = 0.0, 1.0  # rate: clearance gained per metre backed off (a secant, from the last step)
     for _ in range(BACKOFF_STEPS if clear < params.backoff_below else 0):
-        need = min(params.clearance - clear, params.max_backoff - backed)
-        if need <= 0:
+        need = min((params.clearance + BACKOFF_MARGIN - clear) / rate, params.max_backoff - backed)
+        if clear >= params.clearance or need <= 0:
             break
-        shifted = ref + (backed + need) * back
+        shifted = ref + need * back  # ``ref``: where the palm's points are now (after any earlier step)
         q_back = track(model, kin, links, offs, shifted[None], np.ones(3), q_grasp, base_pose=base_pose,
                        fixed=fixed[:1])[0]
         cand = approach_line(q_back, shifted, [back])
         if cand[5] <= clear:
             break
+        rate = max((cand[5] - clear) / need, BACKOFF_MIN_RATE)
         backed += need
         ref = shifted
         _, back, line, q_open, q_contact, clear = cand
