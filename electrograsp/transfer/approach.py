@@ -78,9 +78,10 @@ SMOOTH_CHECK_STRIDE = 25
 SMOOTH_TOL = 0.002
 #: ... at most this many times.
 SMOOTH_REFINEMENTS = 3
-#: A grasp whose pre-shape cannot clear the object backs off along the approach line at most this many times,
+#: A grasp whose pre-shape cannot clear the object backs off along the approach line at most this many times (each
+#: step searches the pre-shape again, the costly part of the execution for a five-finger hand),
 #: each step aiming this far past the clearance [m] ...
-BACKOFF_STEPS = 4
+BACKOFF_STEPS = 2
 BACKOFF_MARGIN = 0.001
 #: ... at the clearance gained per metre of the step before, at least this (a link met at a slant gains less
 #: than the palm moves).
