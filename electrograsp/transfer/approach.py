@@ -115,10 +115,10 @@ class ApproachParams:
     reach_iterations: int = 15  # AICO sweeps of the reach at most
     max_backoff: float = 0.03  # [m] farthest the grasp backs off along the approach line when no pre-shape clears
     #   the object at the planned grasp (0: never; then the approach pushes the object)
-    backoff_below: float = 0.003  # [m] ... which it does only when the pre-shape's clearance is below this (about
-    #   the simulated object's convex decomposition's error: the open hand may touch it): one that passes farther
-    #   keeps the planned grasp (backing off SDH grasps of the sphere, bottle and can that passed 3-7 mm off turned
-    #   holds into slips; the Shadow's thumb, 0-3 mm off in the planner, hit the simulated bottle)
+    backoff_below: float = 0.003  # [m] ... which it does only when the pre-shape's clearance is below this (the
+    #   simulated object is a convex decomposition of the mesh: an open hand this close may touch it): one that
+    #   passes farther keeps the planned grasp (backing off SDH grasps of the sphere, bottle and can that passed
+    #   3-7 mm off turned holds into slips; the Shadow's thumb, 0-3 mm off in the planner, hit the simulated bottle)
     approach_knots: int = 6  # knots of the straight approach
     close_knots: int = 3  # knots of the closing
 
