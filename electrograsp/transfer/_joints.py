@@ -45,26 +45,25 @@ def finger_links(model: RobotModel, kinematics: Kinematics | None = None) -> lis
     segments, as against the palm (which the arm, a wrist or a spreading joint moves)."""
     from .baselines import closing_direction
 
-    kin = kinematics if kinematics is not None else Kinematics(model)
     closing = closing_direction(model)
-    cols = [model.joint_names.index(model.actuated[j]) for j in np.flatnonzero(closing)]
-    moved = kin.ancestors[:, cols].any(axis=1) if cols else np.zeros(len(model.link_names), bool)
-    return [name for name, m in zip(model.link_names, moved, strict=True) if m]
+    return _links(model, kinematics, [model.actuated[j] for j in np.flatnonzero(closing)])
 
 
 def rigid_links(model: RobotModel) -> list[str]:
     """Links no hand joint moves: the arm and the palm (collision with the object applies to them)."""
-    kin = Kinematics(model)
     arm = {model.actuated[j] for j in arm_joints(model)}
-    hand_cols = [j for j, name in enumerate(model.joint_names) if name not in arm]
-    moved = kin.ancestors[:, hand_cols].any(axis=1) if hand_cols else np.zeros(len(model.link_names), bool)
-    return [name for name, m in zip(model.link_names, moved, strict=True) if not m]
+    return _links(model, None, [name for name in model.joint_names if name not in arm], moved=False)
 
 
 def moving_links(model: RobotModel, kinematics: Kinematics | None = None) -> list[str]:
     """Links some actuated joint moves: all but the base and what is fixed to it (an arm's base link stands on
     the table by construction: a distance of it is a constant no plan can change)."""
-    kin = kinematics or Kinematics(model)
-    cols = [model.joint_names.index(n) for n in model.actuated]
-    moved = kin.ancestors[:, cols].any(axis=1)
-    return [name for name, m in zip(model.link_names, moved, strict=True) if m]
+    return _links(model, kinematics, model.actuated)
+
+
+def _links(model: RobotModel, kinematics: Kinematics | None, joints, *, moved: bool = True) -> list[str]:
+    """Names of the links some of ``joints`` (joint names) move (``moved=False``: the links none of them moves)."""
+    kin = kinematics if kinematics is not None else Kinematics(model)
+    cols = [model.joint_names.index(n) for n in joints]
+    hit = kin.ancestors[:, cols].any(axis=1) if cols else np.zeros(len(model.link_names), bool)
+    return [name for name, m in zip(model.link_names, hit, strict=True) if m == moved]
