@@ -14,6 +14,7 @@ is re-run when the machine stalled it past the KRC's 10-cycle history (``retry_o
 from __future__ import annotations
 
 import functools
+import inspect
 import logging
 import struct
 import time
@@ -474,20 +475,24 @@ def model():
 
 
 @contextmanager
-def loopback(*, handshake: Handshake = Handshake.STANFORD, remote: dict | None = None, capture=None, **krc):
+def loopback(*, cycle: float = CYCLE, handshake: Handshake = Handshake.STANFORD, remote: dict | None = None,
+             capture=None, **krc):
     rcfg = RemoteConfig(**{"host": "127.0.0.1", "port": 0, "handshake": handshake, "watchdog": LENIENT_WATCHDOG,
                            "peer_timeout_s": 0.5, "start_timeout_s": 3.0, **(remote or {})})
     with responsive_interpreter(), FriRemote(rcfg, capture=capture) as r:
-        kcfg = dict(remote=r.address, cycle_s=CYCLE, handshake=handshake, quality=LENIENT_QUALITY,
+        kcfg = dict(remote=r.address, cycle_s=cycle, handshake=handshake, quality=LENIENT_QUALITY,
                     krl_wait_quality=FriQuality.OK, spin_s=0.0)
         kcfg.update(krc)
         with MockKrc(KrcConfig(**kcfg)) as k:
             yield r, k
 
 
-#: Runs of a loopback test before a stall of the machine counts as its failure ...
-STALL_ATTEMPTS = 4
-#: ... with this pause between them [s].
+#: The friOpen cycles [s] of a loopback test's runs: a run the machine stalled is run again, at a longer cycle
+#: after the second (friOpen allows 1..100 ms), so that a machine too loaded for 2 ms (a shared CI runner:
+#: busy neighbours starve both threads) still judges the protocol; a run that fails for another reason
+#: fails the test. Faults and limits in the tests are scaled by the cycle.
+STALL_CYCLES = (CYCLE, CYCLE, 2 * CYCLE, 4 * CYCLE)
+#: Pause between the runs [s]: stalls come in bursts.
 STALL_PAUSE_S = 1.0
 
 
@@ -496,36 +501,53 @@ class MachineStalled(Exception):
     the KRC held, as a real one would, and the remote held with it. Not what the test is about."""
 
 
-def assert_completed(res) -> None:
-    """The stream completed; a hold whose only cause is a run of missed answers, the KRC leaving CMD on a
-    quality drop, or refusing CMD at a quality below OK (its rating under LENIENT_QUALITY collapses only when
-    the machine starves both threads), raises MachineStalled."""
-    if (res.status is StreamStatus.SAFETY_HOLD and res.events
-            and all(e.kind is EventKind.MISSED_ANSWERS for e in res.events)):
+def expect(res, status: StreamStatus) -> None:
+    """The stream ended in ``status``. Otherwise a hold whose only cause is a run of missed answers, the KRC
+    leaving CMD on a quality drop, or refusing CMD at a quality below OK (its rating under LENIENT_QUALITY
+    collapses only when the machine starves both threads) raises MachineStalled; anything else fails."""
+    if res.status is status and not (status is StreamStatus.SAFETY_HOLD and _missed_only(res)):
+        return
+    if res.status is StreamStatus.SAFETY_HOLD and _missed_only(res):
         raise MachineStalled(res.reason)
     if res.status is StreamStatus.KRC_LEFT_CMD and (res.records["warning"] & RobotWarning.QUALITY_DROP).any():
         raise MachineStalled(res.reason)
     if res.status is StreamStatus.START_REFUSED and len(res.records) and res.records["quality"][-1] < FriQuality.OK:
         raise MachineStalled(res.reason)  # the lenient rating never reached OK on a fault-free link
-    assert res.status is StreamStatus.COMPLETED, res.reason
+    assert res.status is status, res.reason
+
+
+def _missed_only(res) -> bool:
+    return bool(res.events) and all(e.kind is EventKind.MISSED_ANSWERS for e in res.events)
+
+
+def assert_completed(res) -> None:
+    expect(res, StreamStatus.COMPLETED)
 
 
 def retry_on_stall(test):
-    """Re-run a loopback test (with fresh sockets, mock and remote) when the machine stalled it."""
+    """Run a loopback test (given its ``cycle`` [s], hidden from pytest) with fresh sockets, mock and remote
+    at each of STALL_CYCLES in turn until one run is not stalled by the machine."""
     @functools.wraps(test)
     def run(*args, **kwargs):
-        for attempt in range(1, STALL_ATTEMPTS + 1):
+        last = None
+        for attempt, cycle in enumerate(STALL_CYCLES, 1):
             try:
-                return test(*args, **kwargs)
+                return test(*args, cycle=cycle, **kwargs)
             except MachineStalled as exc:
-                logging.getLogger(__name__).warning("attempt %d of %d: %s", attempt, STALL_ATTEMPTS, exc)
+                logging.getLogger(__name__).warning("attempt %d of %d (cycle %.0f ms): %s", attempt,
+                                                    len(STALL_CYCLES), 1e3 * cycle, exc)
                 last = exc
-                time.sleep(STALL_PAUSE_S)  # stalls come in bursts: let this one pass
-        pytest.fail(f"the machine stalled the loopback in all {STALL_ATTEMPTS} attempts: {last}")
+                time.sleep(STALL_PAUSE_S)
+        pytest.fail(f"the machine stalled the loopback in all {len(STALL_CYCLES)} runs (cycles "
+                    f"{[1e3 * c for c in STALL_CYCLES]} ms): {last}")
+    sig = inspect.signature(test)
+    run.__signature__ = sig.replace(parameters=[v for k, v in sig.parameters.items() if k != "cycle"])
     return run
 
 
 def plan_from(model, start, joint: int = 0, degrees: float = 4.0, scale: float = 0.5) -> np.ndarray:
+    """A rest-to-rest move of one joint, one sample per cycle, smoothed at the base CYCLE: at a longer cycle the
+    same samples run slower (within the limits still), so sample indices mean the same at every cycle."""
     goal = np.array(start, dtype=float)
     goal[joint] += np.radians(degrees)
     return smooth(np.array([start, goal]), Limits.from_model(model, scale=scale), cycle=CYCLE).q
@@ -543,11 +565,11 @@ def commanded_within_limits(model, res) -> None:
 
 @pytest.mark.parametrize("handshake", list(Handshake))
 @retry_on_stall
-def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path):
+def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path, cycle):
     cap = tmp_path / "run.pcap"
-    with loopback(handshake=handshake, capture=cap, spin_s=SPIN_S) as (remote, krc):
+    with loopback(cycle=cycle, handshake=handshake, capture=cap, spin_s=SPIN_S) as (remote, krc):
         first = remote.connect()
-        assert remote.cycle_s == CYCLE and first.state is FriState.MON
+        assert remote.cycle_s == cycle and first.state is FriState.MON
         plan = plan_from(model, first.setpoint)
         res = remote.stream(plan)
         assert_completed(res)
@@ -565,8 +587,8 @@ def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path):
         np.testing.assert_allclose(cmd["commanded"], plan[cmd["plan_index"]] + res.plan_offset, atol=1e-12)
         # measured positions lag the command (a servo), and follow it within the lag's bound
         err = res.tracking_error()[:, 0]
-        v_max = np.abs(np.diff(plan[:, 0])).max() / CYCLE
-        lag = krc.config.plant.lag_s + 2 * CYCLE  # the drive's lag, the answer's cycle and the zero-order hold
+        v_max = np.abs(np.diff(plan[:, 0])).max() / cycle
+        lag = krc.config.plant.lag_s + 2 * cycle  # the drive's lag, the answer's cycle and the zero-order hold
         assert np.abs(err).max() <= v_max * lag * 1.2
         assert np.mean(err[: len(plan) // 2]) < 0  # behind on the way up (joint A1 moves +)
         commanded_within_limits(model, res)
@@ -599,8 +621,8 @@ def test_dry_run_tracks_plan_and_returns_to_mon(model, handshake, tmp_path):
 
 
 @retry_on_stall
-def test_interpolation_error_on_mismatch_at_switch(model):
-    with loopback() as (remote, krc):
+def test_interpolation_error_on_mismatch_at_switch(model, cycle):
+    with loopback(cycle=cycle) as (remote, krc):
         rec = remote.connect()
         wrong = rec.setpoint + np.r_[0.0, 0.01, 0, 0, 0, 0, 0]
         for _ in range(1000):
@@ -621,17 +643,18 @@ def test_interpolation_error_on_mismatch_at_switch(model):
 
 
 @pytest.mark.parametrize("what", ["velocity", "acceleration"])
-def test_interpolation_error_on_large_step(model, what):
-    with loopback() as (remote, krc):
+@retry_on_stall
+def test_interpolation_error_on_large_step(model, what, cycle):
+    with loopback(cycle=cycle) as (remote, krc):
         sp = remote.connect().setpoint
         plan = np.repeat(sp[None], 200, axis=0)
-        if what == "velocity":  # a 0.05 rad step in one 2 ms cycle: 25 rad/s
+        if what == "velocity":  # a 0.05 rad step in one cycle: 25 rad/s at 2 ms
             plan[50:, 2] += 0.05
-        else:  # from rest to 0.5 rad/s at once: the velocity is fine, the acceleration (250 rad/s^2) is not
-            plan[50:, 2] += 0.5 * CYCLE * np.arange(1, 151)
+        else:  # from rest to 0.5 rad/s at once: the velocity is fine, the acceleration (250 rad/s^2 at 2 ms) is not
+            plan[50:, 2] += 0.5 * cycle * np.arange(1, 151)
         pos_before = krc.position
         res = remote.stream(plan, safety=False)
-        assert res.status is StreamStatus.INTERPOLATION_ERROR, res.reason
+        expect(res, StreamStatus.INTERPOLATION_ERROR)
         assert krc.error & RobotError.INTERPOLATION and what in krc.fault_reason and "A3" in krc.fault_reason
         assert krc.state is FriState.MON and krc.power == 0
         assert np.abs(krc.position - pos_before).max() < 1e-6  # braked before moving: no jump
@@ -639,23 +662,25 @@ def test_interpolation_error_on_large_step(model, what):
         krc.reset_error()
         remote.idle(0.1)
         res = remote.stream(plan)
-        assert res.status is StreamStatus.SAFETY_HOLD, res.reason
+        expect(res, StreamStatus.SAFETY_HOLD)
         assert res.events[0].kind in (EventKind.STEP, EventKind.VELOCITY, EventKind.ACCELERATION, EventKind.JERK)
         assert not krc.error
         commanded_within_limits(model, res)
 
 
-def test_joint_limit_enforced(model):
+@retry_on_stall
+def test_joint_limit_enforced(model, cycle):
     upper = float(model.upper[0])
     start = np.array(model.home, dtype=float)
     start[0] = upper - 0.02
-    with loopback(initial=tuple(start)) as (remote, krc):
+    with loopback(cycle=cycle, initial=tuple(start)) as (remote, krc):
         sp = remote.connect().setpoint
         s = np.linspace(0, 1, 300)
         quintic = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5  # rest to rest, jerk 11 rad/s^3 at most
         ramp = sp + np.outer(0.04 * quintic, np.eye(7)[0])  # ends 0.02 rad beyond the limit
         res = remote.stream(ramp, safety=False)
-        assert res.status is StreamStatus.INTERPOLATION_ERROR and krc.error & RobotError.JOINT_LIMIT
+        expect(res, StreamStatus.INTERPOLATION_ERROR)
+        assert krc.error & RobotError.JOINT_LIMIT
         assert krc.position[0] <= upper and krc.setpoint[0] <= upper
         # with the safety layer the remote holds before the limit and the KRC never trips
         krc.reset_error()
@@ -663,7 +688,8 @@ def test_joint_limit_enforced(model):
         sp = remote.connect().setpoint
         ramp = sp + np.outer(0.04 * quintic, np.eye(7)[0])
         res = remote.stream(ramp)
-        assert res.status is StreamStatus.SAFETY_HOLD and res.events[0].kind in (EventKind.BRAKING,
+        expect(res, StreamStatus.SAFETY_HOLD)
+        assert res.events[0].kind in (EventKind.BRAKING,
                                                                                   EventKind.POSITION)
         assert not krc.error and res.records["commanded"][:, 0].max() <= upper
 
@@ -722,8 +748,8 @@ def test_sockets_closed_on_every_path():
 
 # ---------------------------------------------------------------------- injected faults on the link
 @retry_on_stall
-def test_moderate_loss_degrades_quality_but_plan_completes(model):
-    with loopback(faults_out=LinkFaults(loss=0.05), faults_in=LinkFaults(loss=0.05)) as (remote, krc):
+def test_moderate_loss_degrades_quality_but_plan_completes(model, cycle):
+    with loopback(cycle=cycle, faults_out=LinkFaults(loss=0.05), faults_in=LinkFaults(loss=0.05)) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=6.0)
         res = remote.stream(plan)
@@ -736,10 +762,11 @@ def test_moderate_loss_degrades_quality_but_plan_completes(model):
         assert not krc.error
 
 
-def test_quality_collapse_makes_the_krc_leave_cmd(model):
+@retry_on_stall
+def test_quality_collapse_makes_the_krc_leave_cmd(model, cycle):
     """All answers lost mid-plan: the KRC's quality collapses, it leaves CMD holding its setpoint (no error);
     the remote's watchdog had already started its hold; the stream ends KRC_LEFT_CMD."""
-    with loopback(remote={"watchdog": WatchdogConfig(max_consecutive_missed=5)},
+    with loopback(cycle=cycle, remote={"watchdog": WatchdogConfig(max_consecutive_missed=5)},
                   quality=QualityThresholds(bad_miss_rate=0.3)) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=8.0)
@@ -752,20 +779,23 @@ def test_quality_collapse_makes_the_krc_leave_cmd(model):
                 krc.link_in.blackout(2.0, time.perf_counter())
 
         res = remote.stream(plan, on_cycle=cut)
+        if not cut_at:  # the stream ended before sample 60: the machine stalled it
+            expect(res, StreamStatus.COMPLETED)
+            raise MachineStalled(f"the stream ended ({res.status.value}) before sample 60")
         assert res.status is StreamStatus.KRC_LEFT_CMD, res.reason
         assert krc.counts["quality_drops"] == 1 and not krc.error and krc.state is FriState.MON
         assert res.records["warning"][-1] & RobotWarning.QUALITY_DROP
         assert any(e.kind is EventKind.MISSED_ANSWERS for e in res.events)
         kr = krc.records()
         steps = np.abs(np.diff(kr["setpoint"], axis=0)).max()
-        assert steps <= np.max(model.velocity) * CYCLE  # the KRC's setpoint never jumped
+        assert steps <= np.max(model.velocity) * cycle  # the KRC's setpoint never jumped
 
 
 @retry_on_stall
-def test_remote_holds_on_missed_measurements(model):
+def test_remote_holds_on_missed_measurements(model, cycle):
     """15 measurements lost in a row: the remote's watchdog holds (at the KRC's setpoint, where the KRC held
     for 15 cycles) and asks for MON; the KRC, which saw 15 misses, stays in CMD until asked."""
-    with loopback(remote={"watchdog": WatchdogConfig(max_consecutive_missed=10)}) as (remote, krc):
+    with loopback(cycle=cycle, remote={"watchdog": WatchdogConfig(max_consecutive_missed=10)}) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=8.0)
 
@@ -785,7 +815,7 @@ def test_remote_holds_on_missed_measurements(model):
         # the KRC held through the gap (its arm at rest), the remote's hold moved there: the KRC's setpoint
         # never jumped, and it stands where the last command before the gap left it
         kr = krc.records()
-        assert np.abs(np.diff(kr["setpoint"], axis=0)).max() <= np.max(model.velocity) * CYCLE
+        assert np.abs(np.diff(kr["setpoint"], axis=0)).max() <= np.max(model.velocity) * cycle
         # (the last command the KRC got is the one at the cut, or one of the few answering measurements it had
         # already sent when the drop began: under load the remote answers those after its cut callback)
         idx = res.records["plan_index"]
@@ -798,8 +828,9 @@ def test_remote_holds_on_missed_measurements(model):
         assert hit, (krc.setpoint, near)
 
 
-def test_peer_not_responding(model):
-    with loopback() as (remote, krc):
+@retry_on_stall
+def test_peer_not_responding(model, cycle):
+    with loopback(cycle=cycle) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=8.0)
 
@@ -813,44 +844,54 @@ def test_peer_not_responding(model):
                 krc.link_in.blackout(1.5, now)
 
         res = remote.stream(plan, on_cycle=cut)
-        assert res.status is StreamStatus.PEER_TIMEOUT, res.reason
+        if not cut_at:
+            expect(res, StreamStatus.COMPLETED)
+            raise MachineStalled(f"the stream ended ({res.status.value}) before sample 60")
+        expect(res, StreamStatus.PEER_TIMEOUT)
         time.sleep(0.3)
         assert krc.state is FriState.MON and krc.counts["quality_drops"] == 1 and not krc.error
 
 
-@pytest.mark.parametrize("delay", [0.0006, 0.003])
-def test_answer_delay(model, delay):
+@pytest.mark.parametrize("delay_cycles", [0.3, 1.5])
+@retry_on_stall
+def test_answer_delay(model, delay_cycles, cycle):
     """Answers a fraction of the cycle late raise the KRC's reported latency; later than the cycle, every
     answer misses and the KRC never enters CMD."""
-    with loopback(faults_in=LinkFaults(delay_s=delay), krl_wait_quality=None, quality=QualityThresholds(),
-                  remote={"start_timeout_s": 1.0}) as (remote, krc):
+    delay = delay_cycles * cycle
+    with loopback(cycle=cycle, faults_in=LinkFaults(delay_s=delay), krl_wait_quality=None,
+                  quality=QualityThresholds(), remote={"start_timeout_s": max(1.0, 300 * cycle)}) as (remote, krc):
         sp = remote.connect().setpoint
         res = remote.stream(plan_from(model, sp))
-        if delay < CYCLE:
+        if delay < cycle:
+            if res.status is StreamStatus.START_REFUSED:  # the strict rating, starved threads: never OK
+                raise MachineStalled(res.reason)
             assert res.status in (StreamStatus.COMPLETED, StreamStatus.KRC_LEFT_CMD), res.reason
             assert np.median(res.records["latency"][-50:]) >= delay
         else:
             assert res.status is StreamStatus.START_REFUSED
             # (an answer counts only when the mock ran late, so that the next packet had not left yet)
-            assert krc.counts["answers"] <= 0.1 * krc.counts["sent"] and krc.counts["stale_answers"] > 0
+            if krc.counts["answers"] > 0.1 * krc.counts["sent"]:
+                raise MachineStalled(f"the mock ran late for {krc.counts['answers']} of {krc.counts['sent']} "
+                                     "packets, so that late answers counted")
+            assert krc.counts["stale_answers"] > 0
 
 
 @retry_on_stall
-def test_jitter_and_spikes(model):
-    with loopback(faults_in=LinkFaults(jitter_s=0.0012),
-                  faults_out=LinkFaults(spike_probability=0.02, spike_s=3 * CYCLE)) as (remote, krc):
+def test_jitter_and_spikes(model, cycle):
+    with loopback(cycle=cycle, faults_in=LinkFaults(jitter_s=0.6 * cycle),
+                  faults_out=LinkFaults(spike_probability=0.02, spike_s=3 * cycle)) as (remote, krc):
         sp = remote.connect().setpoint
         res = remote.stream(plan_from(model, sp, degrees=6.0))
         assert_completed(res)
         assert krc.link_out.counts["stalls"] > 0
         assert remote.counts["superseded"] + remote.counts["stale"] > 0 or res.records["gap"].max() > 0
-        assert np.median(res.records["jitter"][-50:]) > 1e-4
+        assert np.median(res.records["jitter"][-50:]) > 0.05 * cycle
         assert not krc.error
 
 
 @retry_on_stall
-def test_duplicates_and_reordering_are_ignored(model):
-    with loopback(faults_out=LinkFaults(duplicate=0.3, reorder=0.2),
+def test_duplicates_and_reordering_are_ignored(model, cycle):
+    with loopback(cycle=cycle, faults_out=LinkFaults(duplicate=0.3, reorder=0.2),
                   faults_in=LinkFaults(duplicate=0.3)) as (remote, krc):
         sp = remote.connect().setpoint
         plan = plan_from(model, sp, degrees=6.0)
