@@ -21,6 +21,7 @@ from electrograsp.grasp import (
     force_closure,
     smooth_quality,
     smooth_quality_and_gradient,
+    smooth_quality_warm,
     wrench_basis,
 )
 
@@ -373,6 +374,33 @@ def test_smooth_sign_agrees_with_epsilon():
     disagree = (q > 0.0) != closure
     assert np.all(np.abs(e[disagree]) < 1e-3), f"sign disagreements at eps = {e[disagree]}"
     assert disagree.mean() <= 0.02
+
+
+#: Warm and cold solves of the same grasp agree to this (both converge to the Newton tolerance).
+WARM_TOL = 1e-12
+
+
+@settings(max_examples=40, deadline=None)
+@given(grasp=grasps(k_max=5), which=st.integers(0, 4), shift=hnp.arrays(float, 3, elements=st.floats(-1e-3, 1e-3)),
+       temperature=st.sampled_from([1e-2, 1e-3, DEFAULT_TEMPERATURE]))
+def test_a_warm_start_reaches_the_cold_value(grasp, which, shift, temperature):
+    """From the face minimisers of a nearby grasp (what the force-closure map's finite differences do) the
+    solve skips the continuation and lands on the same value: each face problem has a unique minimiser."""
+    points, normals, mu, m = grasp
+    value, state = smooth_quality_warm(points, normals, mu, m, temperature=temperature)
+    assert value == smooth_quality(points, normals, mu, m, temperature=temperature)  # no start: the cold solve
+    moved = points.copy()
+    moved[which % len(points)] += shift
+    warm, _ = smooth_quality_warm(moved, normals, mu, m, temperature=temperature, start=state)
+    assert warm == pytest.approx(smooth_quality(moved, normals, mu, m, temperature=temperature), abs=WARM_TOL)
+
+
+def test_a_warm_start_of_the_wrong_shape_is_refused():
+    points, normals = sphere_grasp(TETRAHEDRON)
+    with pytest.raises(InvalidInputError, match="face minimisers"):
+        smooth_quality_warm(points, normals, 0.5, start=np.zeros((12, 6)))
+    with pytest.raises(InvalidInputError, match="face minimisers"):
+        smooth_quality_warm(points, normals, 0.5, start=np.full((12, 5), np.nan))
 
 
 @pytest.mark.parametrize("temperature", [1e-2, DEFAULT_TEMPERATURE])

@@ -14,7 +14,13 @@ grasp frame so every quality is invariant under rigid motions) are in :mod:`.wre
 """
 
 from .quality import epsilon, epsilon_planar, force_closure
-from .smooth_measure import DEFAULT_TEMPERATURE, SmoothQuality, smooth_quality, smooth_quality_and_gradient
+from .smooth_measure import (
+    DEFAULT_TEMPERATURE,
+    SmoothQuality,
+    smooth_quality,
+    smooth_quality_and_gradient,
+    smooth_quality_warm,
+)
 from .wrenches import wrench_basis
 
 __all__ = [
@@ -25,5 +31,6 @@ __all__ = [
     "force_closure",
     "smooth_quality",
     "smooth_quality_and_gradient",
+    "smooth_quality_warm",
     "wrench_basis",
 ]

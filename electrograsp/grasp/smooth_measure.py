@@ -57,10 +57,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from . import _validate
 from .wrenches import _reference, _wrenches
 
-__all__ = ["DEFAULT_TEMPERATURE", "SmoothQuality", "smooth_quality", "smooth_quality_and_gradient"]
+__all__ = ["DEFAULT_TEMPERATURE", "SmoothQuality", "smooth_quality", "smooth_quality_and_gradient",
+           "smooth_quality_warm"]
 
 #: Default temperature ``T`` of the soft max and min (wrench units: dimensionless).
 DEFAULT_TEMPERATURE = 1e-4
@@ -110,6 +112,25 @@ def smooth_quality(points, normals, mu, edges=8, center=None, torque_scale=None,
     return _solve(w, float(temperature))[0]
 
 
+def smooth_quality_warm(points, normals, mu, edges=8, center=None, torque_scale=None,
+                        temperature=DEFAULT_TEMPERATURE, start: np.ndarray | None = None) -> tuple[float, np.ndarray]:
+    """:func:`smooth_quality` and the 12 face minimisers ``(12, 5)``, solved from ``start`` (the minimisers
+    of a nearby grasp, as in finite differences) at the final temperature without the continuation.
+
+    Each face problem is strictly convex, so its minimiser is unique and Newton from any start reaches it to
+    the same tolerance: the value equals :func:`smooth_quality`'s to round-off (tested); only the work
+    differs (a few iterations from a close start instead of a continuation from zero).
+    """
+    w, _ = _prepare(points, normals, mu, edges, center, torque_scale, temperature)
+    if start is not None:
+        start = np.asarray(start, dtype=float)
+        if start.shape != (len(_FACES), _DIM - 1) or not np.isfinite(start).all():
+            raise InvalidInputError(f"start must be the finite ({len(_FACES)}, {_DIM - 1}) face minimisers of a "
+                                    f"previous solve, got shape {start.shape}")
+    value, _, y = _solve(w, float(temperature), start, with_state=True)
+    return value, y
+
+
 def smooth_quality_and_gradient(points, normals, mu, edges=8, center=None, torque_scale=None,
                                 temperature=DEFAULT_TEMPERATURE) -> SmoothQuality:
     """``Q`` and ``dQ/dpoints`` ``(k, 3)`` [1/m], the normals held fixed (a default ``center`` and
@@ -143,8 +164,9 @@ def _prepare(points, normals, mu, edges, center, torque_scale, temperature):
     return _wrenches(*args, in_grasp_frame=True), args
 
 
-def _solve(w: np.ndarray, temp: float) -> tuple[float, np.ndarray]:
-    """``(Q, dQ/dW)`` for the ``(N, 6)`` wrenches ``w``."""
+def _solve(w: np.ndarray, temp: float, start: np.ndarray | None = None, with_state: bool = False):
+    """``(Q, dQ/dW)`` for the ``(N, 6)`` wrenches ``w`` (and the face minimisers ``y`` with ``with_state``);
+    from ``start`` at the final temperature only, else by the continuation from zero."""
     n_w = w.shape[0]
     ridge = RIDGE_FRACTION * temp
     fixed = np.array([k for k, _ in _FACES])
@@ -152,11 +174,11 @@ def _solve(w: np.ndarray, temp: float) -> tuple[float, np.ndarray]:
     free = np.array([[j for j in range(_DIM) if j != k] for k in fixed])   # (12, 5)
     b = sign[:, None] * w[:, fixed].T                                       # (12, N)
     a = np.transpose(w[:, free], (1, 0, 2))                                 # (12, N, 5)
-    y = np.zeros((len(_FACES), _DIM - 1))
+    y = np.zeros((len(_FACES), _DIM - 1)) if start is None else start.copy()
 
     temps = []
     t = max(CONTINUATION_START, temp)
-    while t > temp * (1.0 + 1e-9):
+    while start is None and t > temp * (1.0 + 1e-9):
         temps.append(t)
         t /= CONTINUATION_FACTOR
     temps.append(temp)
@@ -173,7 +195,7 @@ def _solve(w: np.ndarray, temp: float) -> tuple[float, np.ndarray]:
     d[np.arange(len(_FACES)), fixed] = sign
     np.put_along_axis(d, free, y, axis=1)
     grad_w = np.einsum("f,fn,fj->nj", sigma, pi, d)
-    return q, grad_w
+    return (q, grad_w, y) if with_state else (q, grad_w)
 
 
 def _objective(a, b, y, temp, ridge, n_w, derivatives=False):

@@ -10,7 +10,9 @@ Its Jacobian is by central differences, as in the paper (the projection is a loo
 optimisation), but in the interaction points' positions rather than in q: a contact moves only with its
 own point, so the 3 P coordinates are perturbed one at a time (6 P projections, in one batch) and chained
 with the points' analytic Jacobians. A final-step task costs 6 P + 1 quality evaluations per sweep
-(19 for three fingertips) instead of 2 n + 1 (29 for the LWR4 + SDH, 63 with the Shadow hand).
+(19 for three fingertips) instead of 2 n + 1 (29 for the LWR4 + SDH, 63 with the Shadow hand). The 6 P
+perturbed solves start from the unperturbed one's minimisers (``warm_start``), about 5 times cheaper each
+(``bench/bench_force_closure.py``).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..grasp import smooth_quality
+from ..grasp import smooth_quality, smooth_quality_warm
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 from .task import TaskMap
@@ -64,7 +66,10 @@ class ForceClosureMap(TaskMap):
 
     ``field`` a baked field (or charged object) in the object's frame; ``base_pose (4, 4)`` the robot
     base in that frame; ``mu`` Coulomb friction; ``edges`` of the linearised cone; ``temperature`` of
-    the smooth measure. Target: the quality wanted (e.g. 0.05); the residual is plain.
+    the smooth measure; ``warm_start``: the finite differences' perturbed grasps start their solves from the
+    unperturbed grasp's face minimisers (:func:`~electrograsp.grasp.smooth_quality_warm`: the same values to
+    round-off, a few Newton steps each instead of a continuation), False solves each from zero. Target: the
+    quality wanted (e.g. 0.05); the residual is plain.
     """
 
     name = "force_closure"
@@ -73,7 +78,8 @@ class ForceClosureMap(TaskMap):
 
     def __init__(self, model: RobotModel, field, points, *, mu: float = 0.5, edges: int = 8,
                  temperature: float = PLANNING_TEMPERATURE, kinematics: Kinematics | None = None,
-                 base_pose: np.ndarray | None = None, point_step: float = POINT_FD_STEP) -> None:
+                 base_pose: np.ndarray | None = None, point_step: float = POINT_FD_STEP,
+                 warm_start: bool = True) -> None:
         if len(points) < 2:
             raise InvalidInputError(f"force closure needs at least 2 contact points, got {len(points)}")
         if not (mu > 0 and edges >= 3 and temperature > 0 and point_step > 0):
@@ -87,6 +93,7 @@ class ForceClosureMap(TaskMap):
         self.base = np.eye(4) if base_pose is None else np.asarray(base_pose, dtype=float)
         self.mu, self.edges, self.temperature = float(mu), int(edges), float(temperature)
         self.point_step = float(point_step)
+        self.warm_start = bool(warm_start)
 
     def contacts(self, q) -> tuple[np.ndarray, np.ndarray]:
         """Contacts (K, P, 3) [m] and inward normals (K, P, 3) at configurations ``q (K, n)``."""
@@ -99,6 +106,10 @@ class ForceClosureMap(TaskMap):
 
     def _quality(self, s: np.ndarray, n: np.ndarray) -> float:
         return smooth_quality(s, n, self.mu, self.edges, temperature=self.temperature)
+
+    def _quality_warm(self, s: np.ndarray, n: np.ndarray, start: np.ndarray | None) -> tuple[float, np.ndarray]:
+        return smooth_quality_warm(s, n, self.mu, self.edges, temperature=self.temperature,
+                                   start=start if self.warm_start else None)
 
     def value(self, q) -> np.ndarray:
         """Quality (K, 1) alone (one quality evaluation per configuration; no Jacobian)."""
@@ -126,14 +137,14 @@ class ForceClosureMap(TaskMap):
         phi = np.empty((k, 1))
         out = np.empty((k, 1, dof))
         for i in range(k):
-            phi[i, 0] = self._quality(s0[i], n0[i])
+            phi[i, 0], state = self._quality_warm(s0[i], n0[i], None)
             grad = np.empty((p, 3))
             for a in range(p):
                 vals = []
-                for c in range(6):
+                for c in range(6):  # the perturbed grasps start from the unperturbed one's face minimisers
                     s, n = s0[i].copy(), n0[i].copy()
                     s[a], n[a] = s1[i, a, c], n1[i, a, c]
-                    vals.append(self._quality(s, n))
+                    vals.append(self._quality_warm(s, n, state)[0])
                 grad[a] = (np.array(vals[:3]) - np.array(vals[3:])) / (2.0 * h)
             out[i, 0] = np.einsum("pa,pan->n", grad, jac[i])
         return phi, out
