@@ -271,6 +271,36 @@ def test_batched_distances_equal_one_configuration_at_a_time():
     assert (batch.gradient[skipped] == 0).all()
 
 
+@pytest.fixture(scope="module")
+def sdh_near_a_bottle():
+    """The LWR4 + SDH, and a spray bottle (a closed mesh) and a box placed around its palm."""
+    from electrograsp.objects import spray_bottle
+
+    model = robots.load("lwr4_sdh")
+    palm = Kinematics(model).points(model.home)[0][model.point_index("palm_center")]
+    bottle = spray_bottle()
+    bottle.apply_translation(palm + np.array([0.05, 0.0, -0.2]))
+    box = obstacle_box([0.05, 0.3, 0.02], np.array([[1, 0, 0, palm[0]], [0, 1, 0, palm[1]], [0, 0, 1, palm[2] - 0.12],
+                                                     [0, 0, 0, 1.0]]))
+    return model, CollisionModel(model), [obstacle_from_mesh(bottle), box]
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), cutoff=st.sampled_from([np.inf, 0.05, 0.01]), spread=st.floats(0.05, 0.5))
+def test_the_least_distance_by_branch_and_bound_is_the_full_batch_minimum(sdh_near_a_bottle, seed, cutoff, spread):
+    """obstacle_min_distance_batch skips pairs whose bound cannot beat the least distance found: the same
+    minimum as every pair computed, clear of the obstacles or through them (penetrations included)."""
+    model, cm, scene = sdh_near_a_bottle
+    qs = np.clip(model.home + np.random.default_rng(seed).uniform(-spread, spread, (6, model.dof)), model.lower,
+                 model.upper)
+    full = cm.obstacle_distances_batch(qs, scene, gradient=False, cutoff=cutoff).distance.min(axis=1)
+    np.testing.assert_allclose(cm.obstacle_min_distance_batch(qs, scene, cutoff=cutoff), full, rtol=0, atol=1e-9)
+    prims = list(range(0, len(cm.prims), 2))
+    part = cm.obstacle_distances_batch(qs, scene[:1], gradient=False, cutoff=cutoff, prims=prims).distance.min(axis=1)
+    np.testing.assert_allclose(cm.obstacle_min_distance_batch(qs, scene[:1], cutoff=cutoff, prims=prims), part,
+                               rtol=0, atol=1e-9)
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_mesh_broad_phase_never_overestimates_the_distance_and_never_misses_the_inside(seed):

@@ -353,9 +353,11 @@ class CollisionModel:
         for obj, t in zip(self.objects, self._poses[self._prim_link] @ self._prim_origin, strict=True):
             obj.setTransform(fcl.Transform(t[:3, :3], t[:3, 3]))
 
-    def _pair(self, a: fcl.CollisionObject, b: fcl.CollisionObject):
+    def _pair(self, a: fcl.CollisionObject, b: fcl.CollisionObject, witness: bool = True):
         res = fcl.DistanceResult()
         d = fcl.distance(a, b, self._request, res)
+        if not witness:
+            return d, None, None
         return d, np.array(res.nearest_points[0]), np.array(res.nearest_points[1])
 
     @staticmethod
@@ -400,12 +402,11 @@ class CollisionModel:
         jj = jj * self.kin.ancestors[links][:, :, None]
         return np.einsum("ajd,jn->adn", jj, self.model.coupling)
 
-    def _batch(self, q, pairs: np.ndarray, obstacles: list[Obstacle] | None, cutoff: float, gradient: bool,
-               poses: np.ndarray | None) -> DistanceBatch:
-        """Distances of ``pairs`` (robot primitive, obstacle) or, with ``obstacles`` None, (primitive,
-        primitive) at every configuration of ``q (K, n)``."""
+    def _gaps(self, q, pairs: np.ndarray, obstacles: list[Obstacle] | None, cutoff: float,
+              poses: np.ndarray | None):
+        """The broad phase of :meth:`_batch`: (q, poses, primitive poses (K, prims, 4, 4), centres of the pairs'
+        two sides (K, P, 3) each, lower bounds ``gap (K, P)`` of the pairs' distances, obstacle inverses)."""
         q = self.kin._as_q(q)
-        k_n, n = q.shape
         poses = self.kin.link_poses(q) if poses is None else poses
         if poses.ndim == 3:
             poses = poses[None]
@@ -419,6 +420,8 @@ class CollisionModel:
             cb = np.broadcast_to(np.array([o.center for o in obstacles]).reshape(-1, 3)[b_idx], ca.shape)
             rb = np.array([o.radius for o in obstacles])[b_idx]
         gap = np.linalg.norm(ca - cb, axis=-1) - self.radii[a_idx] - rb
+        inverse = {} if obstacles is None else {o: np.linalg.inv(ob.pose) for o, ob in enumerate(obstacles)
+                                                if ob.broad is not None}
         if obstacles is not None and np.isfinite(cutoff):
             # Mesh obstacles: a tighter bound from the distance of each primitive's centre to the surface.
             for o, ob in enumerate(obstacles):
@@ -429,47 +432,59 @@ class CollisionModel:
                 if not near.any():
                     continue
                 kk, cc = np.nonzero(near)
-                inv = np.linalg.inv(ob.pose)
+                inv = inverse[o]
                 local = ca[kk, cols[cc]] @ inv[:3, :3].T + inv[:3, 3]
                 bound = ob.broad.lower_bound(local) - self.radii[a_idx[cols[cc]]]
                 gap[kk, cols[cc]] = np.maximum(gap[kk, cols[cc]], bound)
+        return q, poses, prim_t, ca, cb, gap, inverse
+
+    def _inside(self, checked: np.ndarray, ca: np.ndarray, b_idx: np.ndarray, obstacles, inverse) -> np.ndarray:
+        """(K, P) bool: the checked primitives' centres surely inside a mesh obstacle (one query per mesh)."""
+        inside = np.zeros(checked.shape, dtype=bool)
+        for o, inv in inverse.items():
+            kk, cc = np.nonzero(checked & (b_idx == o)[None, :])
+            if len(kk):
+                inside[kk, cc] = obstacles[o].broad.surely_inside(ca[kk, cc] @ inv[:3, :3].T + inv[:3, 3])
+        return inside
+
+    def _exact(self, ta: np.ndarray, a: int, b: int, prim_t_k: np.ndarray, obstacles, inverse, inside: bool,
+               witness: bool):
+        """(signed distance, robot point, other point, points in the robot-first order) of one pair: fcl, or the
+        broad phase's estimate for a primitive crossing or inside a closed mesh (see MESH_TOUCH)."""
+        self.objects[a].setTransform(fcl.Transform(ta[:3, :3], ta[:3, 3]))
+        if obstacles is None:
+            tb = prim_t_k[b]
+            self.objects[b].setTransform(fcl.Transform(tb[:3, :3], tb[:3, 3]))
+            other = self.objects[b]
+        else:
+            other = obstacles[b].obj
+        d, p1, p2 = self._pair(self.objects[a], other, witness)
+        broad = None if obstacles is None else obstacles[b].broad
+        if broad is not None and (d <= MESH_TOUCH or inside):  # a closed mesh: fcl has no depth
+            d, p1, p2 = broad.penetration(self.prims[a][1], inverse[b] @ ta, d <= MESH_TOUCH)
+            rot, off = obstacles[b].pose[:3, :3], obstacles[b].pose[:3, 3]
+            return d, (rot @ p1 + off, rot @ p2 + off)
+        return d, (self._robot_first(self.prims[a][1], ta, p1, p2, d) if witness else None)
+
+    def _batch(self, q, pairs: np.ndarray, obstacles: list[Obstacle] | None, cutoff: float, gradient: bool,
+               poses: np.ndarray | None, witness: bool = True) -> DistanceBatch:
+        """Distances of ``pairs`` (robot primitive, obstacle) or, with ``obstacles`` None, (primitive,
+        primitive) at every configuration of ``q (K, n)``; without ``witness`` (nor ``gradient``, which needs
+        them) fcl's witness points are not read: ``points`` keep the primitives' and obstacles' centres."""
+        witness = witness or gradient
+        q, poses, prim_t, ca, cb, gap, inverse = self._gaps(q, pairs, obstacles, cutoff, poses)
+        k_n, n = q.shape
+        a_idx, b_idx = pairs[:, 0], pairs[:, 1]
         checked = gap <= cutoff
         dist = gap.copy()
         points = np.stack([ca, cb], axis=2).copy()
-        # Mesh obstacles: which checked primitives' centres lie surely inside (one vectorised query per mesh).
-        inside = np.zeros(checked.shape, dtype=bool)
-        inverse = {}
-        if obstacles is not None:
-            for o, ob in enumerate(obstacles):
-                if ob.broad is None:
-                    continue
-                inverse[o] = np.linalg.inv(ob.pose)
-                kk, cc = np.nonzero(checked & (b_idx == o)[None, :])
-                if len(kk):
-                    local = ca[kk, cc] @ inverse[o][:3, :3].T + inverse[o][:3, 3]
-                    inside[kk, cc] = ob.broad.surely_inside(local)
+        inside = self._inside(checked, ca, b_idx, obstacles, inverse)
         for k, p in zip(*np.nonzero(checked), strict=True):
-            a, b = a_idx[p], b_idx[p]
-            ta = prim_t[k, a]
-            self.objects[a].setTransform(fcl.Transform(ta[:3, :3], ta[:3, 3]))
-            if obstacles is None:
-                tb = prim_t[k, b]
-                self.objects[b].setTransform(fcl.Transform(tb[:3, :3], tb[:3, 3]))
-                other = self.objects[b]
-            else:
-                other = obstacles[b].obj
-            d, p1, p2 = self._pair(self.objects[a], other)
-            broad = None if obstacles is None else obstacles[b].broad
-            if broad is not None:  # a closed mesh: fcl has no depth (see MESH_TOUCH)
-                crossing = d <= MESH_TOUCH
-                if crossing or inside[k, p]:
-                    d, p1, p2 = broad.penetration(self.prims[a][1], inverse[b] @ ta, crossing)
-                    rot, off = obstacles[b].pose[:3, :3], obstacles[b].pose[:3, 3]
-                    dist[k, p] = d
-                    points[k, p] = (rot @ p1 + off, rot @ p2 + off)
-                    continue
+            d, pts = self._exact(prim_t[k, a_idx[p]], a_idx[p], b_idx[p], prim_t[k], obstacles, inverse,
+                                 bool(inside[k, p]), witness)
             dist[k, p] = d
-            points[k, p] = self._robot_first(self.prims[a][1], ta, p1, p2, d)
+            if pts is not None:
+                points[k, p] = pts
         grad = np.zeros((k_n, len(pairs), n))
         kk, pp = np.nonzero(checked)
         if gradient and len(kk):
@@ -481,6 +496,35 @@ class CollisionModel:
             grad[kk, pp] = np.einsum("ad,adn->an", u, jac)
         self._q, self._poses = None, None  # the objects now sit at mixed configurations
         return DistanceBatch(dist, pairs.copy(), points, grad, checked)
+
+    def obstacle_min_distance_batch(self, q, obstacles: list, *, cutoff: float = np.inf, prims=None) -> np.ndarray:
+        """(K,) the least signed distance [m] of the robot primitives ``prims`` (default all) to ``obstacles`` at
+        each configuration of ``q (K, n)``: what ``obstacle_distances_batch(..., gradient=False).distance.min(axis=1)``
+        gives, by branch and bound. Every pair whose broad-phase bound is <= 0 (a possible penetration, whose
+        estimate is not bounded below by it) is computed; the others in order of their bounds, until the next
+        bound reaches the least distance found (fcl's distance of separated bodies is never below the bound)."""
+        obs = [_as_obstacle(o) for o in obstacles]
+        chosen = range(len(self.prims)) if prims is None else prims
+        pairs = np.array([(i, k) for i in chosen for k in range(len(obs))], dtype=int).reshape(-1, 2)
+        q, _, prim_t, ca, _, gap, inverse = self._gaps(q, pairs, obs, cutoff, None)
+        a_idx, b_idx = pairs[:, 0], pairs[:, 1]
+        inside = self._inside(gap <= min(cutoff, 0.0), ca, b_idx, obs, inverse)
+        out = np.full(len(q), np.inf)
+        for k in range(len(q)):
+            best = np.inf
+            for p in np.argsort(gap[k], kind="stable"):
+                g = gap[k, p]
+                if g > 0.0 and g >= best:
+                    break
+                if g > cutoff:  # beyond the cutoff the bound is the value (as in obstacle_distances_batch)
+                    best = min(best, g)
+                    continue
+                d, _ = self._exact(prim_t[k, a_idx[p]], a_idx[p], b_idx[p], prim_t[k], obs, inverse,
+                                   bool(inside[k, p]), False)
+                best = min(best, d)
+            out[k] = best
+        self._q, self._poses = None, None
+        return out
 
     def obstacle_distances(self, q, obstacles: list, *, gradient: bool = True, cutoff: float = np.inf,
                            poses: np.ndarray | None = None) -> DistanceSet:
@@ -496,14 +540,15 @@ class CollisionModel:
         return batch.at(0)
 
     def obstacle_distances_batch(self, q, obstacles: list, *, gradient: bool = True, cutoff: float = np.inf,
-                                 poses: np.ndarray | None = None, prims=None) -> DistanceBatch:
+                                 poses: np.ndarray | None = None, prims=None, witness: bool = True) -> DistanceBatch:
         """:meth:`obstacle_distances` for every configuration of ``q (K, n)`` (a whole trajectory):
         one batched kinematics pass, fcl only for pairs within ``cutoff``, Jacobians in one batch.
-        ``prims`` restricts the robot primitives (indices into ``self.prims``; default all)."""
+        ``prims`` restricts the robot primitives (indices into ``self.prims``; default all); ``witness`` False
+        (with ``gradient`` False) skips the witness points (``points`` then hold centres): distances only."""
         obs = [_as_obstacle(o) for o in obstacles]
         chosen = range(len(self.prims)) if prims is None else prims
         pairs = np.array([(i, k) for i in chosen for k in range(len(obs))], dtype=int).reshape(-1, 2)
-        return self._batch(q, pairs, obs, cutoff, gradient, poses)
+        return self._batch(q, pairs, obs, cutoff, gradient, poses, witness)
 
     def self_distances(self, q, *, gradient: bool = True, cutoff: float = np.inf) -> DistanceSet:
         """Signed distances of the non-adjacent primitive pairs at ``q (n,)`` (``cutoff`` as in

@@ -272,7 +272,7 @@ def _open_hand(model, cm: CollisionModel, q_grasp, openings: list[_FingerOpening
         # closing back along the straight path from the pre-shape to the grasp, to contact_gap short
         path = q_grasp[None, :] + np.linspace(1.0, 0.0, CLOSE_PATH_SAMPLES)[:, None] * (f.qs[k_open] - q_grasp)[None, :]
         path = np.clip(path, model.lower, model.upper)  # rounding must not step past a limit the ends sit on
-        dp = cm.obstacle_distances_batch(path, [obj], gradient=False, prims=f.prims).distance.min(axis=1)
+        dp = cm.obstacle_min_distance_batch(path, [obj], prims=f.prims)
         far = np.flatnonzero(dp >= p.contact_gap)
         k_touch = int(far[-1]) if len(far) and far[0] == 0 else 0
         q_open[f.joints] = f.qs[k_open, f.joints]
@@ -285,10 +285,9 @@ def _distances(cm: CollisionModel, qs: np.ndarray, obj: Obstacle, scene: list[Ob
                scene_only: bool = False):
     """(object, scene) distances [m] of the links ``prims`` at the postures ``qs (G, n)``: exact up to
     PRESHAPE_CUTOFF, lower bounds beyond (enough to tell a clearance); ``scene_only``: the object's is None."""
-    d = None if scene_only else cm.obstacle_distances_batch(qs, [obj], gradient=False, prims=prims,
-                                                             cutoff=PRESHAPE_CUTOFF).distance.min(axis=1)
-    free = (cm.obstacle_distances_batch(qs, list(scene), gradient=False, prims=prims, cutoff=PRESHAPE_CUTOFF)
-            .distance.min(axis=1) if scene else np.full(len(qs), np.inf))
+    d = None if scene_only else cm.obstacle_min_distance_batch(qs, [obj], prims=prims, cutoff=PRESHAPE_CUTOFF)
+    free = (cm.obstacle_min_distance_batch(qs, list(scene), prims=prims, cutoff=PRESHAPE_CUTOFF) if scene
+            else np.full(len(qs), np.inf))
     return d, free
 
 
@@ -426,8 +425,8 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
             q_open, q_contact, clear = _open_hand(model, cm, q_grasp, openings, obj, list(scene), params,
                                                   line_arm=line[::-1])
             line[:, hand] = q_open[hand]
-            room = (cm.obstacle_distances_batch(line, list(scene), gradient=False, prims=rigid).distance.min()
-                    if scene and len(rigid) else np.inf)
+            room = (cm.obstacle_min_distance_batch(line, list(scene), prims=rigid).min() if scene and len(rigid)
+                    else np.inf)
             # how far the worse of the two falls short (>= 0: the line is clear for the open hand and the arm)
             score = min(clear - params.clearance, room - params.scene_clearance)
             if best is None or score > best[0]:
@@ -485,8 +484,8 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
 
 def _per_obstacle(cm: CollisionModel, qs: np.ndarray, obstacles: list[Obstacle], prims=None) -> np.ndarray:
     """(len(qs), O) the least distance [m] of the links ``prims`` (default all) to each obstacle at each posture."""
-    return np.stack([cm.obstacle_distances_batch(qs, [o], gradient=False, cutoff=PRESHAPE_CUTOFF,
-                                                 prims=prims).distance.min(axis=1) for o in obstacles], axis=1)
+    return np.stack([cm.obstacle_min_distance_batch(qs, [o], cutoff=PRESHAPE_CUTOFF, prims=prims) for o in obstacles],
+                    axis=1)
 
 
 def smooth_execution(model: RobotModel, ex: Execution, obstacles: list[Obstacle], limits, cycle: float,
