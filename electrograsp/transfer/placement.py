@@ -82,7 +82,7 @@ def placement_cost(robot: RobotModel, human: Encoding, pairs: tuple[PointPair, .
     near = 0.0
     if len(scene) and len(prims):
         for q in (grasp, carry[0]):
-            d = cm.obstacle_distances_batch(q[None], scene, gradient=False, prims=prims).at(0).distance
+            d = cm.obstacle_distances_batch(q[None], scene, gradient=False, prims=prims, witness=False).at(0).distance
             near += _hinge(params.clearance - d, params.clearance)
     cost = {"reach": _hinge(miss.mean(), params.reach_tolerance),
             "limits": _hinge(params.limit_margin - margin, params.limit_margin), "clearance": near}
