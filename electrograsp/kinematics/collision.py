@@ -449,8 +449,9 @@ class CollisionModel:
 
     def _exact(self, ta: np.ndarray, a: int, b: int, prim_t_k: np.ndarray, obstacles, inverse, inside: bool,
                witness: bool):
-        """(signed distance, robot point, other point, points in the robot-first order) of one pair: fcl, or the
-        broad phase's estimate for a primitive crossing or inside a closed mesh (see MESH_TOUCH)."""
+        """(signed distance, (point on the robot primitive, point on the other) or None without ``witness``) of
+        one pair: fcl, or the broad phase's estimate for a primitive crossing or inside a closed mesh (see
+        MESH_TOUCH)."""
         self.objects[a].setTransform(fcl.Transform(ta[:3, :3], ta[:3, 3]))
         if obstacles is None:
             tb = prim_t_k[b]
@@ -497,6 +498,11 @@ class CollisionModel:
         self._q, self._poses = None, None  # the objects now sit at mixed configurations
         return DistanceBatch(dist, pairs.copy(), points, grad, checked)
 
+    def _obstacle_pairs(self, prims, n_obstacles: int) -> np.ndarray:
+        """(P, 2) every (robot primitive in ``prims``, default all; obstacle) pair."""
+        chosen = range(len(self.prims)) if prims is None else prims
+        return np.array([(i, k) for i in chosen for k in range(n_obstacles)], dtype=int).reshape(-1, 2)
+
     def obstacle_min_distance_batch(self, q, obstacles: list, *, cutoff: float = np.inf, prims=None) -> np.ndarray:
         """(K,) the least signed distance [m] of the robot primitives ``prims`` (default all) to ``obstacles`` at
         each configuration of ``q (K, n)``: what ``obstacle_distances_batch(..., gradient=False).distance.min(axis=1)``
@@ -504,8 +510,7 @@ class CollisionModel:
         estimate is not bounded below by it) is computed; the others in order of their bounds, until the next
         bound reaches the least distance found (fcl's distance of separated bodies is never below the bound)."""
         obs = [_as_obstacle(o) for o in obstacles]
-        chosen = range(len(self.prims)) if prims is None else prims
-        pairs = np.array([(i, k) for i in chosen for k in range(len(obs))], dtype=int).reshape(-1, 2)
+        pairs = self._obstacle_pairs(prims, len(obs))
         q, _, prim_t, ca, _, gap, inverse = self._gaps(q, pairs, obs, cutoff, None)
         a_idx, b_idx = pairs[:, 0], pairs[:, 1]
         inside = self._inside(gap <= min(cutoff, 0.0), ca, b_idx, obs, inverse)
@@ -546,8 +551,7 @@ class CollisionModel:
         ``prims`` restricts the robot primitives (indices into ``self.prims``; default all); ``witness`` False
         (with ``gradient`` False) skips the witness points (``points`` then hold centres): distances only."""
         obs = [_as_obstacle(o) for o in obstacles]
-        chosen = range(len(self.prims)) if prims is None else prims
-        pairs = np.array([(i, k) for i in chosen for k in range(len(obs))], dtype=int).reshape(-1, 2)
+        pairs = self._obstacle_pairs(prims, len(obs))
         return self._batch(q, pairs, obs, cutoff, gradient, poses, witness)
 
     def self_distances(self, q, *, gradient: bool = True, cutoff: float = np.inf) -> DistanceSet:
