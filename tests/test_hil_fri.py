@@ -505,10 +505,10 @@ def expect(res, status: StreamStatus) -> None:
     """The stream ended in ``status``. Otherwise a hold whose only cause is a run of missed answers, the KRC
     leaving CMD on a quality drop, or refusing CMD at a quality below OK (its rating under LENIENT_QUALITY
     collapses only when the machine starves both threads) raises MachineStalled; anything else fails."""
-    if res.status is status and not (status is StreamStatus.SAFETY_HOLD and _missed_only(res)):
-        return
     if res.status is StreamStatus.SAFETY_HOLD and _missed_only(res):
         raise MachineStalled(res.reason)
+    if res.status is status:
+        return
     if res.status is StreamStatus.KRC_LEFT_CMD and (res.records["warning"] & RobotWarning.QUALITY_DROP).any():
         raise MachineStalled(res.reason)
     if res.status is StreamStatus.START_REFUSED and len(res.records) and res.records["quality"][-1] < FriQuality.OK:
@@ -522,6 +522,12 @@ def _missed_only(res) -> bool:
 
 def assert_completed(res) -> None:
     expect(res, StreamStatus.COMPLETED)
+
+
+def ended_before_the_cut(res, sample: int) -> None:
+    """A stream that ended before its cut callback ran at ``sample``: the machine stalled it (or it failed)."""
+    expect(res, StreamStatus.COMPLETED)
+    raise MachineStalled(f"the stream ended ({res.status.value}) before sample {sample}")
 
 
 def retry_on_stall(test):
@@ -779,9 +785,8 @@ def test_quality_collapse_makes_the_krc_leave_cmd(model, cycle):
                 krc.link_in.blackout(2.0, time.perf_counter())
 
         res = remote.stream(plan, on_cycle=cut)
-        if not cut_at:  # the stream ended before sample 60: the machine stalled it
-            expect(res, StreamStatus.COMPLETED)
-            raise MachineStalled(f"the stream ended ({res.status.value}) before sample 60")
+        if not cut_at:
+            ended_before_the_cut(res, 60)
         assert res.status is StreamStatus.KRC_LEFT_CMD, res.reason
         assert krc.counts["quality_drops"] == 1 and not krc.error and krc.state is FriState.MON
         assert res.records["warning"][-1] & RobotWarning.QUALITY_DROP
@@ -845,8 +850,7 @@ def test_peer_not_responding(model, cycle):
 
         res = remote.stream(plan, on_cycle=cut)
         if not cut_at:
-            expect(res, StreamStatus.COMPLETED)
-            raise MachineStalled(f"the stream ended ({res.status.value}) before sample 60")
+            ended_before_the_cut(res, 60)
         expect(res, StreamStatus.PEER_TIMEOUT)
         time.sleep(0.3)
         assert krc.state is FriState.MON and krc.counts["quality_drops"] == 1 and not krc.error

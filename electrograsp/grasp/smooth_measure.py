@@ -127,7 +127,7 @@ def smooth_quality_warm(points, normals, mu, edges=8, center=None, torque_scale=
         if start.shape != (len(_FACES), _DIM - 1) or not np.isfinite(start).all():
             raise InvalidInputError(f"start must be the finite ({len(_FACES)}, {_DIM - 1}) face minimisers of a "
                                     f"previous solve, got shape {start.shape}")
-    value, _, y = _solve(w, float(temperature), start, with_state=True)
+    value, _, y = _solve(w, float(temperature), start)
     return value, y
 
 
@@ -141,7 +141,7 @@ def smooth_quality_and_gradient(points, normals, mu, edges=8, center=None, torqu
     central differences of :func:`smooth_quality` itself to ~1e-6 relative.
     """
     w, args = _prepare(points, normals, mu, edges, center, torque_scale, temperature)
-    value, grad_w = _solve(w, float(temperature))
+    value, grad_w, _ = _solve(w, float(temperature))
     p, n, mu_, m, c, rho_arg = args
     h = FD_STEP * _reference(p, c, rho_arg)[1]
     grad = np.empty_like(p)
@@ -164,9 +164,9 @@ def _prepare(points, normals, mu, edges, center, torque_scale, temperature):
     return _wrenches(*args, in_grasp_frame=True), args
 
 
-def _solve(w: np.ndarray, temp: float, start: np.ndarray | None = None, with_state: bool = False):
-    """``(Q, dQ/dW)`` for the ``(N, 6)`` wrenches ``w`` (and the face minimisers ``y`` with ``with_state``);
-    from ``start`` at the final temperature only, else by the continuation from zero."""
+def _solve(w: np.ndarray, temp: float, start: np.ndarray | None = None):
+    """``(Q, dQ/dW, y)`` for the ``(N, 6)`` wrenches ``w``, ``y (12, 5)`` the face minimisers; from ``start`` at
+    the final temperature only, else by the continuation from zero."""
     n_w = w.shape[0]
     ridge = RIDGE_FRACTION * temp
     fixed = np.array([k for k, _ in _FACES])
@@ -195,7 +195,7 @@ def _solve(w: np.ndarray, temp: float, start: np.ndarray | None = None, with_sta
     d[np.arange(len(_FACES)), fixed] = sign
     np.put_along_axis(d, free, y, axis=1)
     grad_w = np.einsum("f,fn,fj->nj", sigma, pi, d)
-    return (q, grad_w, y) if with_state else (q, grad_w)
+    return q, grad_w, y
 
 
 def _objective(a, b, y, temp, ridge, n_w, derivatives=False):

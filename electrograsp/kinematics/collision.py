@@ -447,11 +447,11 @@ class CollisionModel:
                 inside[kk, cc] = obstacles[o].broad.surely_inside(ca[kk, cc] @ inv[:3, :3].T + inv[:3, 3])
         return inside
 
-    def _exact(self, ta: np.ndarray, a: int, b: int, prim_t_k: np.ndarray, obstacles, inverse, inside: bool,
-               witness: bool):
+    def _exact(self, prim_t_k: np.ndarray, a: int, b: int, obstacles, inverse, inside: bool, witness: bool):
         """(signed distance, (point on the robot primitive, point on the other) or None without ``witness``) of
         one pair: fcl, or the broad phase's estimate for a primitive crossing or inside a closed mesh (see
-        MESH_TOUCH)."""
+        MESH_TOUCH). ``prim_t_k (prims, 4, 4)``: the primitives' poses at the pair's configuration."""
+        ta = prim_t_k[a]
         self.objects[a].setTransform(fcl.Transform(ta[:3, :3], ta[:3, 3]))
         if obstacles is None:
             tb = prim_t_k[b]
@@ -481,8 +481,7 @@ class CollisionModel:
         points = np.stack([ca, cb], axis=2).copy()
         inside = self._inside(checked, ca, b_idx, obstacles, inverse)
         for k, p in zip(*np.nonzero(checked), strict=True):
-            d, pts = self._exact(prim_t[k, a_idx[p]], a_idx[p], b_idx[p], prim_t[k], obstacles, inverse,
-                                 bool(inside[k, p]), witness)
+            d, pts = self._exact(prim_t[k], a_idx[p], b_idx[p], obstacles, inverse, bool(inside[k, p]), witness)
             dist[k, p] = d
             if pts is not None:
                 points[k, p] = pts
@@ -524,8 +523,7 @@ class CollisionModel:
                 if g > cutoff:  # beyond the cutoff the bound is the value (as in obstacle_distances_batch)
                     best = min(best, g)
                     continue
-                d, _ = self._exact(prim_t[k, a_idx[p]], a_idx[p], b_idx[p], prim_t[k], obs, inverse,
-                                   bool(inside[k, p]), False)
+                d, _ = self._exact(prim_t[k], a_idx[p], b_idx[p], obs, inverse, bool(inside[k, p]), False)
                 best = min(best, d)
             out[k] = best
         self._q, self._poses = None, None

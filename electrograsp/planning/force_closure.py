@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..grasp import smooth_quality, smooth_quality_warm
+from ..grasp import smooth_quality_warm
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 from .task import TaskMap
@@ -104,17 +104,15 @@ class ForceClosureMap(TaskMap):
         s, n = surface_contacts(self.field, pos.reshape(-1, 3))
         return s.reshape(k, p, 3), n.reshape(k, p, 3)
 
-    def _quality(self, s: np.ndarray, n: np.ndarray) -> float:
-        return smooth_quality(s, n, self.mu, self.edges, temperature=self.temperature)
-
-    def _quality_warm(self, s: np.ndarray, n: np.ndarray, start: np.ndarray | None) -> tuple[float, np.ndarray]:
+    def _quality(self, s: np.ndarray, n: np.ndarray, start: np.ndarray | None = None) -> tuple[float, np.ndarray]:
+        """(quality, face minimisers) of contacts ``s``, normals ``n``; solved from ``start`` if warm-starting."""
         return smooth_quality_warm(s, n, self.mu, self.edges, temperature=self.temperature,
                                    start=start if self.warm_start else None)
 
     def value(self, q) -> np.ndarray:
         """Quality (K, 1) alone (one quality evaluation per configuration; no Jacobian)."""
         s, n = self.contacts(q)
-        return np.array([[self._quality(s[i], n[i])] for i in range(len(s))])
+        return np.array([[self._quality(s[i], n[i])[0]] for i in range(len(s))])
 
     def evaluate(self, q):
         """Quality (K, 1) and its Jacobian (K, 1, n): central differences of the quality in the interaction
@@ -137,14 +135,14 @@ class ForceClosureMap(TaskMap):
         phi = np.empty((k, 1))
         out = np.empty((k, 1, dof))
         for i in range(k):
-            phi[i, 0], state = self._quality_warm(s0[i], n0[i], None)
+            phi[i, 0], state = self._quality(s0[i], n0[i])
             grad = np.empty((p, 3))
             for a in range(p):
                 vals = []
                 for c in range(6):  # the perturbed grasps start from the unperturbed one's face minimisers
                     s, n = s0[i].copy(), n0[i].copy()
                     s[a], n[a] = s1[i, a, c], n1[i, a, c]
-                    vals.append(self._quality_warm(s, n, state)[0])
+                    vals.append(self._quality(s, n, state)[0])
                 grad[a] = (np.array(vals[:3]) - np.array(vals[3:])) / (2.0 * h)
             out[i, 0] = np.einsum("pa,pan->n", grad, jac[i])
         return phi, out
