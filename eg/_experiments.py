@@ -39,6 +39,8 @@ METHODS = ("electrostatic", "fingertip", "joint")
 #: The baselines run on the first this many of an experiment's poses (the same poses the transfer gets): they
 #: fail nearly every trial, and the whole report must finish in 10 minutes on 2 cores.
 BASELINE_SEEDS = 5
+#: Confidence of the success rates' intervals (Wilson score): 95 %, z = 1.96 standard normal quantile.
+CONFIDENCE_Z = 1.959963984540054
 #: Thread counts set to 1 in the trial workers' environment.
 WORKER_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
@@ -245,8 +247,27 @@ def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in text.lower()).strip("_")
 
 
+def wilson_interval(successes: int, trials: int, z: float = CONFIDENCE_Z) -> tuple[float, float]:
+    """The Wilson score interval (lower, upper) of a success rate from ``successes`` of ``trials`` Bernoulli
+    trials, at the normal quantile ``z`` (1.96: 95 %). Unlike the normal approximation p +- z sqrt(p (1 - p) / n)
+    it stays within [0, 1] and does not collapse to a point at 0 or n successes: with 10 trials, 8 successes give
+    (0.49, 0.94), so a difference of two trials between two methods is within the noise."""
+    if not (isinstance(trials, int | np.integer) and isinstance(successes, int | np.integer)) or trials < 1 \
+            or not 0 <= successes <= trials or not z > 0:
+        raise ValueError(f"wilson_interval needs 0 <= successes <= trials, trials >= 1 and z > 0, got "
+                         f"{successes!r} of {trials!r} at z = {z!r}")
+    p, z2 = successes / trials, z * z
+    centre = (p + z2 / (2 * trials)) / (1 + z2 / trials)
+    half = z / (1 + z2 / trials) * np.sqrt(p * (1 - p) / trials + z2 / (4 * trials * trials))
+    # at 0 or n successes one end is exactly 0 or 1 (round-off would leave it a hair inside)
+    lower = 0.0 if successes == 0 else float(max(0.0, centre - half))
+    upper = 1.0 if successes == trials else float(min(1.0, centre + half))
+    return lower, upper
+
+
 def aggregate(records: list[dict]) -> list[dict]:
-    """One row per (experiment, method): success rate, median uv error, planning time, collisions."""
+    """One row per (experiment, method): success rate (and its 95 % Wilson interval), median uv error,
+    planning time, collisions."""
     rows = []
     keys = []
     for r in records:
@@ -258,6 +279,7 @@ def aggregate(records: list[dict]) -> list[dict]:
         collided = [bool((r["verify"].get("collision") or {}).get("collided", False)) for r in rs]
         rows.append({"experiment": exp, "method": method, "trials": len(rs),
                      "success_rate": float(np.mean([r["success"] for r in rs])),
+                     "success_ci95": wilson_interval(int(sum(bool(r["success"]) for r in rs)), len(rs)),
                      "final_uv_error_median_rad": float(np.median([r["final_uv_error_median_rad"] for r in rs])),
                      "planning_s_median": float(np.median([r["planning_s"] for r in rs])),
                      "collisions": int(np.sum(collided)),
@@ -284,11 +306,13 @@ def write_report(out: Path, records: list[dict], meta: dict) -> tuple[Path, Path
              f"{meta.get('baseline_seeds', meta.get('seeds'))} of them for the baselines (object pose perturbed by up "
              f"to {POSE_XY_M * 100:.0f} cm and "
              f"{POSE_YAW_DEG:.0f} deg); every number below comes from `report.json` of this run.", "",
-             "| experiment | method | trials | success | final (u, v) error median [rad] | planning [s] | collisions "
-             "| epsilon median |", "|---|---|---|---|---|---|---|---|"]
+             "| experiment | method | trials | success (95 % interval) | final (u, v) error median [rad] "
+             "| planning [s] | collisions | epsilon median |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         eps = "-" if r["epsilon_median"] is None else f"{r['epsilon_median']:.3f}"
-        lines.append(f"| {r['experiment']} | {r['method']} | {r['trials']} | {100 * r['success_rate']:.0f} % | "
+        lo, hi = r["success_ci95"]
+        lines.append(f"| {r['experiment']} | {r['method']} | {r['trials']} | {100 * r['success_rate']:.0f} % "
+                     f"({100 * lo:.0f}-{100 * hi:.0f}) | "
                      f"{r['final_uv_error_median_rad']:.3f} | {r['planning_s_median']:.1f} | {r['collisions']} "
                      f"| {eps} |")
     media = meta.get("media", {})
@@ -297,7 +321,9 @@ def write_report(out: Path, records: list[dict], meta: dict) -> tuple[Path, Path
         for name, files in media.items():
             links = ", ".join(f"[{Path(f).name}]({Path(f).relative_to(out)})" for f in files)
             lines.append(f"- {name}: {links}")
-    lines += ["", "Methods: `electrostatic` (this toolkit: AICO on electric coordinates and coverage), `fingertip` "
+    lines += ["", "Success intervals: 95 % Wilson score intervals of the rate over the trials (ten trials leave "
+              "about +-25 points: rates that differ by one or two trials are not told apart).", "",
+              "Methods: `electrostatic` (this toolkit: AICO on electric coordinates and coverage), `fingertip` "
               "(fingertip positions mapped, section II-B), `joint` (joint-to-joint mapping, section II-B).", ""]
     mpath = out / "report.md"
     atomic_write_bytes(mpath, "\n".join(lines).encode())
@@ -315,7 +341,7 @@ def _json_default(o):
 
 
 __all__ = ["BASELINE_SEEDS", "EXPERIMENTS", "METHODS", "Context", "Experiment", "aggregate", "obstacle_box",
-           "perturbation", "run_all", "run_trial", "target_mesh", "write_report"]
+           "perturbation", "run_all", "run_trial", "target_mesh", "wilson_interval", "write_report"]
 
 
 def _worker(args):

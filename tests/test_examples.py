@@ -92,6 +92,49 @@ def test_reports_hold_the_runs_numbers(name, runs):
         trials = [t for t in data["trials"] if t["experiment"] == row["experiment"] and t["method"] == row["method"]]
         assert row["trials"] == len(trials)
         assert math.isclose(row["success_rate"], sum(t["success"] for t in trials) / len(trials))
+        lo, hi = row["success_ci95"]
+        assert 0.0 <= lo <= row["success_rate"] <= hi <= 1.0
         assert all("verify" in t and t["reason"] for t in trials)
     text = (out / "report.md").read_text()
     assert all(row["experiment"] in text for row in data["table"])
+
+
+def _experiments_module():
+    if str(EG) not in sys.path:
+        sys.path.insert(0, str(EG))
+    import _experiments
+
+    return _experiments
+
+
+# Newcombe (1998), "Two-sided confidence intervals for the single proportion: comparison of seven methods",
+# Statistics in Medicine 17, 857-872, Table II, method 3 (Wilson score, no continuity correction), 95 %.
+NEWCOMBE_WILSON = [((81, 263), (0.2553, 0.3662)), ((15, 148), (0.0624, 0.1605)), ((0, 20), (0.0, 0.1611)),
+                   ((1, 29), (0.0061, 0.1718))]
+
+
+@pytest.mark.parametrize(("counts", "expected"), NEWCOMBE_WILSON)
+def test_wilson_interval_matches_newcombe(counts, expected):
+    lo, hi = _experiments_module().wilson_interval(*counts)
+    assert lo == pytest.approx(expected[0], abs=5e-5) and hi == pytest.approx(expected[1], abs=5e-5)
+
+
+def test_wilson_interval_properties_and_coverage():
+    """Within [0, 1], around the observed rate, mirror-symmetric in successes and failures; averaged over the
+    true rate its exact binomial coverage is close to the nominal 95 % (Newcombe: mean coverage 0.95)."""
+    wilson = _experiments_module().wilson_interval
+    for n in (1, 2, 5, 10, 37):
+        for k in range(n + 1):
+            lo, hi = wilson(k, n)
+            assert 0.0 <= lo <= k / n <= hi <= 1.0 and hi - lo > 0
+            mlo, mhi = wilson(n - k, n)
+            assert lo == pytest.approx(1.0 - mhi, abs=1e-12) and hi == pytest.approx(1.0 - mlo, abs=1e-12)
+    n = 10
+    intervals = [wilson(k, n) for k in range(n + 1)]
+    rates = [(i + 0.5) / 1000 for i in range(1000)]
+    coverage = [sum(math.comb(n, k) * p**k * (1 - p) ** (n - k) for k, (lo, hi) in enumerate(intervals)
+                    if lo <= p <= hi) for p in rates]
+    assert 0.94 < sum(coverage) / len(coverage) < 0.97
+    for bad in ((11, 10), (-1, 10), (0, 0), (1.5, 3)):
+        with pytest.raises(ValueError, match="wilson_interval"):
+            wilson(*bad)
