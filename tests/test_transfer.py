@@ -205,3 +205,16 @@ def test_arm_and_hand_joints_come_from_the_kinematic_tree(name):
     tips = {model.link_names[kin.point_links[model.point_index(p.name)]] for p in model.points
             if p.role.endswith("_tip")}
     assert tips <= set(fingers)
+
+
+def test_precision_style_puts_the_whole_uv_weight_on_the_last_step():
+    """A (u, v) target at the last step only (precision) weighs there what the per-step schedule spreads over the
+    motion: the same total, so the style pulls as hard against force closure as the paper profile's targets do."""
+    from electrograsp.transfer.plan import uv_weights
+
+    for steps in (31, 41, 101):
+        paper, precision = profile("paper", T=steps - 1), profile("precision", T=steps - 1)
+        spread, final = uv_weights(paper, steps), uv_weights(precision, steps)
+        assert np.all(np.diff(spread) >= 0) and spread[-1] == pytest.approx(paper.uv)
+        assert np.flatnonzero(final).tolist() == [steps - 1]
+        assert final.sum() == pytest.approx(precision.uv / paper.uv * spread.sum())

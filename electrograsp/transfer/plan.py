@@ -163,6 +163,14 @@ def _schedule(profile: TransferProfile, steps: int) -> np.ndarray:
     return profile.floor + (1.0 - profile.floor) * s**profile.ramp
 
 
+def uv_weights(profile: TransferProfile, steps: int) -> np.ndarray:
+    """(steps,) rho of the (u, v) targets per slice: ``profile.uv`` times the schedule, or (``uv_final_only``, the
+    precision style) all of the schedule's weight at the last slice: with the last step's own weight alone (1 /
+    sum of the schedule, ~1/11 at T = 40) the style hardly pulled against force closure."""
+    w = _schedule(profile, steps)
+    return profile.uv * (w.sum() * np.eye(1, steps, steps - 1)[0] if profile.uv_final_only else w)
+
+
 @dataclass(frozen=True)
 class TransferPlan:
     """A planned transfer: ``q (T+1, n)`` [rad] at the demonstration's resampled times ``t (T+1,)`` [s]; the
@@ -314,7 +322,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     w = _schedule(profile, steps)
     tasks = [Task(PotentialMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=profile.potential * w,
                   target=goal.uvp[:, :, 2], name="potential")]
-    uv_rho = profile.uv * (np.eye(1, steps, steps - 1)[0] if profile.uv_final_only else w)
+    uv_rho = uv_weights(profile, steps)
     tasks.append(Task(CoordinateMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=uv_rho,
                       target=goal.uvp[:, :, :2].reshape(steps, -1), name="uv"))
     if profile.coverage > 0 and len(model.proxy):

@@ -28,7 +28,8 @@ class TransferProfile:
     coverage: float = 1e3  # rho of the coverage target at the last step
     ramp: float = 3.0  # exponent of the weights' growth along the motion
     floor: float = 0.02  # fraction of each weight at the start
-    uv_final_only: bool = False  # precision style: (u, v) only at the last step
+    uv_final_only: bool = False  # precision style: (u, v) only at the last step, with the weight the per-step
+    #   schedule would spread over the motion (uv x the schedule's sum, about 11 x uv at T = 40)
     coverage_parts: dict[str, float] | None = None  # weights of the robot's proxy parts (None: all 1)
     coverage_scale: float = 1.0  # target = human coverage x this (the robot's proxy is not the human's)
     collision: float = 1e-2  # rho of the reciprocal-distance collision hinge, every step
