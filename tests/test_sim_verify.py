@@ -28,6 +28,7 @@ from electrograsp.sim import (
     capture_native_output,
     closing_directions,
     hand_joint_indices,
+    net_force,
     verify_grasp,
 )
 
@@ -41,6 +42,8 @@ SDH_PROXIMAL, SDH_DISTAL = [1, 3, 5], [2, 4, 6]
 #: close_offset at the rated velocity, then must stall).
 FAST = VerifyParams(settle_s=0.1, lift_height=0.1, lift_speed=0.2, hold_s=0.25, shake_s=0.5,
                     final_s=0.1)
+#: Contact forces at rest balance the weight to this fraction of it (the solver's residual, the object's sway).
+EQUILIBRIUM_TOL = 0.01
 #: Tolerance on the object's rise against the commanded lift [m].
 LIFT_TOL = 0.01
 #: A plan holding the robot still must be tracked to this [rad].
@@ -125,6 +128,18 @@ def test_held_object_weight_is_carried_by_friction(good):
     assert good.mu * normal >= FAST.object_mass * abs(FAST.gravity)
 
 
+def test_contact_forces_balance_the_weight(good):
+    """Newton at rest: held at the end, the hand's contact forces (normal push plus friction) sum to the weight,
+    straight up; when the closing stalled on the standing cylinder, the hand's and the table's forces do."""
+    weight = np.array([0.0, 0.0, FAST.object_mass * abs(FAST.gravity)])
+    assert np.linalg.norm(net_force(good.contacts) - weight) < EQUILIBRIUM_TOL * weight[2]
+    assert all(np.abs(c.friction @ c.normal) < 1e-6 * max(1.0, np.linalg.norm(c.friction)) for c in good.contacts)
+    closed = net_force(good.closed_contacts) + good.closed_table_force
+    assert np.linalg.norm(closed - weight) < EQUILIBRIUM_TOL * weight[2]
+    assert set(good.closed_links) == {c.link for c in good.closed_contacts}
+    assert good.diagnosis == ""  # a grasp that held needs no explaining
+
+
 def test_too_little_friction_slips(sdh, good):
     # The same squeeze with mu = 0.05: the friction capacity falls below the weight, so the cylinder slides out.
     low = 0.05
@@ -145,6 +160,7 @@ def test_a_plan_that_never_closes_fails_the_lift(sdh):
     assert abs(res.displacement - FAST.lift_height) < LIFT_TOL
     assert abs(res.object_lift) < LIFT_TOL
     assert "touches the table" in res.reason
+    assert res.diagnosis == "the hand closed without touching the object"
     d = json.loads(json.dumps(res.to_dict(), allow_nan=False))  # strict JSON: no NaN
     assert d["epsilon"] is None and d["contacts"] == [] and d["params"]["lift_height"] == FAST.lift_height
 

@@ -52,5 +52,6 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(out)
     else:
-        print(f"{args.plan}: {'success' if res.success else 'failure'} ({res.reason})")
+        print(f"{args.plan}: {'success' if res.success else 'failure'} ({res.reason})"
+              + (f"\n  {res.diagnosis}" if res.diagnosis else ""))
     return 0 if res.success else 1

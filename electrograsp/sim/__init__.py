@@ -1,5 +1,6 @@
 """Headless PyBullet worlds for verifying grasps."""
 
+from ._scene import net_force
 from .bullet import LoadedRobot, bullet_client, capture_native_output, gear_ratio, load_robot
 from .verify import (
     Camera,
@@ -27,5 +28,6 @@ __all__ = [
     "gear_ratio",
     "hand_joint_indices",
     "load_robot",
+    "net_force",
     "verify_grasp",
 ]

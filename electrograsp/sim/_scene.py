@@ -33,12 +33,13 @@ from ..errors import InvalidInputError
 __all__ = [
     "Contact",
     "Obstacle",
-    "add_object",
     "add_floor",
+    "add_object",
     "add_obstacle",
     "add_table",
     "contacts_between",
     "link_frame",
+    "net_force",
     "pose_from_pb",
     "pose_to_pb",
 ]
@@ -147,18 +148,30 @@ class Obstacle:
 class Contact:
     """One robot-object contact point: ``position (3,)`` [m] on the object (world), ``normal (3,)`` unit,
     pointing INTO the object (the convention of :mod:`electrograsp.grasp`), ``force`` [N] normal force,
-    ``distance`` [m] signed (negative: penetration)."""
+    ``distance`` [m] signed (negative: penetration), ``friction (3,)`` [N] the friction force on the object
+    (world frame; tangential)."""
 
     link: str
     position: np.ndarray
     normal: np.ndarray
     force: float
     distance: float
+    friction: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def total(self) -> np.ndarray:
+        """(3,) [N] the whole force of this contact on the object (world): normal push plus friction."""
+        return self.force * self.normal + self.friction
 
     def to_dict(self) -> dict:
         return {"link": self.link, "position": [float(v) for v in self.position],
                 "normal": [float(v) for v in self.normal], "force": float(self.force),
-                "distance": float(self.distance)}
+                "distance": float(self.distance), "friction": [float(v) for v in self.friction]}
+
+
+def net_force(contacts) -> np.ndarray:
+    """(3,) [N] the sum of ``contacts``' forces on the object (world frame; :attr:`Contact.total`)."""
+    return np.sum([c.total for c in contacts], axis=0) if len(contacts) else np.zeros(3)
 
 
 def contacts_between(client, body_a: int, body_b: int, link_names: dict[int, str] | None = None, *,
@@ -166,7 +179,9 @@ def contacts_between(client, body_a: int, body_b: int, link_names: dict[int, str
     """Contacts of ``body_a`` on ``body_b`` after the last step, with normals pointing INTO ``body_b``.
 
     PyBullet's ``contactNormalOnB`` is the normal on B pointing towards A, i.e. out of B; it is negated
-    here. ``link_names`` names ``body_a``'s link indices; contacts with ``force <= min_force`` are dropped.
+    here. Its two lateral friction forces along their directions are the friction on B (checked: a held object's
+    contacts sum to its weight, upwards). ``link_names`` names ``body_a``'s link indices; contacts with
+    ``force <= min_force`` are dropped.
     """
     out = []
     for c in client.getContactPoints(bodyA=body_a, bodyB=body_b):
@@ -174,7 +189,9 @@ def contacts_between(client, body_a: int, body_b: int, link_names: dict[int, str
         if force <= min_force:
             continue
         link = (link_names or {}).get(c[3], str(c[3]))
-        out.append(Contact(link, np.array(c[6], dtype=float), -np.array(c[7], dtype=float), force, float(c[8])))
+        friction = c[10] * np.array(c[11], dtype=float) + c[12] * np.array(c[13], dtype=float)
+        out.append(Contact(link, np.array(c[6], dtype=float), -np.array(c[7], dtype=float), force, float(c[8]),
+                           friction))
     return out
 
 

@@ -86,7 +86,16 @@ from .._cache import atomic_write_bytes
 from ..errors import ConfigError, InvalidInputError
 from ..kinematics.model import RobotModel
 from . import _scene
-from ._scene import Contact, ObjectCollision, Obstacle, check_rigid, contacts_between, link_frame, pose_to_pb
+from ._scene import (
+    Contact,
+    ObjectCollision,
+    Obstacle,
+    check_rigid,
+    contacts_between,
+    link_frame,
+    net_force,
+    pose_to_pb,
+)
 from ._video import Camera, FrameRecorder
 from .bullet import bullet_client, capture_native_output, load_robot
 
@@ -111,6 +120,8 @@ CLOSE_DIRECTION_TOL = 0.02
 LIMIT_TOL = 1e-6
 #: Closing lasts at least this long before a stall can end it [s].
 CLOSE_MIN_S = 0.1
+#: A closed hand pushing the object down harder than this many times its weight is named in a failure's diagnosis.
+PRESSED_DOWN = 1.0
 #: A closing joint this close to its target has closed fully [rad].
 CLOSED_TOL = 1e-3
 #: Contact points with a normal force at or below this do not count [N] (PyBullet keeps separated points
@@ -288,10 +299,15 @@ class VerifyResult:
     frames: tuple[str, ...] = ()  # PNG paths
     video: str | None = None  # MP4 path
     params: dict = field(default_factory=dict, repr=False)  # the VerifyParams used
+    closed_contacts: tuple[Contact, ...] = ()  # robot-object contacts when the closing ended (before the lift)
+    closed_table_force: np.ndarray = field(default_factory=lambda: np.full(3, math.nan))  # [N] (3,) the table's
+    #   force on the object then (world frame); with net_force(closed_contacts) and the weight it balances at rest
+    diagnosis: str = ""  # for a failed grasp, what the closing did that explains it ("" if nothing stands out)
 
     def to_dict(self) -> dict:
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         d["contacts"] = [c.to_dict() for c in self.contacts]
+        d["closed_contacts"] = [c.to_dict() for c in self.closed_contacts]
         d["collision"] = self.collision.to_dict()
         return _jsonable(d)
 
@@ -750,8 +766,9 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
             break
     closing_time = k * dt
     rel_close = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
-    closed_links = tuple(sorted({ct.link for ct in contacts_between(c, sim.robot.body, sim.obj, sim.link_names,
-                                                                     min_force=CONTACT_MIN_FORCE)}))
+    closed_contacts = tuple(contacts_between(c, sim.robot.body, sim.obj, sim.link_names, min_force=CONTACT_MIN_FORCE))
+    closed_links = tuple(sorted({ct.link for ct in closed_contacts}))
+    closed_table_force = net_force(contacts_between(c, sim.table, sim.obj))
 
     # 5. lift, hold, shake
     rise, _phases = _rise_profile(p)
@@ -823,6 +840,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         reasons.append(f"the arm cannot lift the palm as asked (IK residual {ik_err * 1000:.1f} mm)")
     if collision.collided and p.fail_on_collision:
         reasons.append(_collision_reason(collision))
+    diagnosis = _diagnose(closed_contacts, p) if reasons else ""
     return VerifyResult(
         success=not reasons, reason="; ".join(reasons) or "ok", displacement=disp, rotation_deg=rot,
         contacts_kept=kept, contacts=contacts, contact_links=links, epsilon=eps, mu=mu, on_table=on_table,
@@ -830,4 +848,22 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         tracking_error_rms=math.sqrt(err_sq / (n_app * n)), tracking_error_final=err_final,
         tracking_error_joint=model.actuated[err_joint], closing_joints=tuple(model.actuated[i] for i in closing),
         closing_time=closing_time, closing_stalled=stalled, closed_links=closed_links, lift_ik_error=ik_err,
-        object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0)
+        object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0,
+        closed_contacts=closed_contacts, closed_table_force=closed_table_force, diagnosis=diagnosis)
+
+
+def _diagnose(closed: tuple[Contact, ...], p: VerifyParams) -> str:
+    """What the closing did that explains a failed grasp: no contact, one link only, or a hand that pressed the
+    object down onto the table harder than its weight (the lift must then first overcome that push)."""
+    if not closed:
+        return "the hand closed without touching the object"
+    links = sorted({ct.link for ct in closed})
+    if len(links) == 1:
+        return f"the hand closed with one link on the object ({links[0]})"
+    weight = p.object_mass * abs(p.gravity)
+    push = net_force(closed)
+    if -push[2] > PRESSED_DOWN * weight:
+        down = min(closed, key=lambda ct: ct.total[2])
+        return (f"the closed hand pressed the object down onto the table with {-push[2]:.1f} N net ({weight:.1f} N "
+                f"its weight; most through {down.link}, {-down.total[2]:.1f} N)")
+    return ""
