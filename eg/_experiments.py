@@ -315,6 +315,13 @@ def write_report(out: Path, records: list[dict], meta: dict) -> tuple[Path, Path
                      f"({100 * lo:.0f}-{100 * hi:.0f}) | "
                      f"{r['final_uv_error_median_rad']:.3f} | {r['planning_s_median']:.1f} | {r['collisions']} "
                      f"| {eps} |")
+    failed = [r for r in records if r["method"] == "electrostatic" and not r["success"]]
+    if failed:
+        lines += ["", "## Failed trials of the electrostatic transfer", "",
+                  "The verifier's failed criteria, then what the closing did that explains them (its diagnosis).", ""]
+        for r in failed:
+            why = (r.get("verify") or {}).get("diagnosis") or ""
+            lines.append(f"- {r['experiment']}, pose {r['seed']}: {r['reason']}" + (f". *{why}*" if why else ""))
     media = meta.get("media", {})
     if media:
         lines += ["", "## Runs rendered (seed 0, electrostatic transfer)", ""]

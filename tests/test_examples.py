@@ -97,6 +97,9 @@ def test_reports_hold_the_runs_numbers(name, runs):
         assert all("verify" in t and t["reason"] for t in trials)
     text = (out / "report.md").read_text()
     assert all(row["experiment"] in text for row in data["table"])
+    failed = [t for t in data["trials"] if t["method"] == "electrostatic" and not t["success"]]
+    assert ("## Failed trials" in text) == bool(failed)
+    assert all(t["reason"] in text for t in failed)
 
 
 def _experiments_module():
