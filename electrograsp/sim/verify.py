@@ -51,6 +51,9 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    collided ends there (a batch need not simulate a grasp that has already failed); with
    ``stop_when_dropped`` so does a lift that has lost the object for good (no robot link touches it and it
    has moved more than ``max_displacement`` from the palm: nothing can bring it back), judged there.
+   A failed grasp also gets a ``diagnosis`` from the contacts when the closing ended (recorded with the table's
+   force on the object, which with the hand's balance the weight at rest): a hand that closed without touching,
+   with one link only, or pressed the object onto the table with more than ``PRESSED_DOWN`` times its weight.
 
 Closing joints: the hand joints (``hand_joints``; by default the actuated joints that move links of the
 hand, the subtree of its mount) except those that move the grasp-centre link itself (a wrist, such as
