@@ -277,9 +277,9 @@ def aggregate(records: list[dict]) -> list[dict]:
     for exp, method in keys:
         rs = [r for r in records if r["experiment"] == exp and r["method"] == method]
         collided = [bool((r["verify"].get("collision") or {}).get("collided", False)) for r in rs]
-        rows.append({"experiment": exp, "method": method, "trials": len(rs),
-                     "success_rate": float(np.mean([r["success"] for r in rs])),
-                     "success_ci95": wilson_interval(int(sum(bool(r["success"]) for r in rs)), len(rs)),
+        wins = sum(bool(r["success"]) for r in rs)
+        rows.append({"experiment": exp, "method": method, "trials": len(rs), "success_rate": wins / len(rs),
+                     "success_ci95": wilson_interval(wins, len(rs)),
                      "final_uv_error_median_rad": float(np.median([r["final_uv_error_median_rad"] for r in rs])),
                      "planning_s_median": float(np.median([r["planning_s"] for r in rs])),
                      "collisions": int(np.sum(collided)),
