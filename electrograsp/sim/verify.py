@@ -843,7 +843,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         reasons.append(f"the arm cannot lift the palm as asked (IK residual {ik_err * 1000:.1f} mm)")
     if collision.collided and p.fail_on_collision:
         reasons.append(_collision_reason(collision))
-    diagnosis = _diagnose(closed_contacts, p) if reasons else ""
+    diagnosis = _diagnose(closed_contacts, closed_links, p) if reasons else ""
     return VerifyResult(
         success=not reasons, reason="; ".join(reasons) or "ok", displacement=disp, rotation_deg=rot,
         contacts_kept=kept, contacts=contacts, contact_links=links, epsilon=eps, mu=mu, on_table=on_table,
@@ -855,12 +855,12 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         closed_contacts=closed_contacts, closed_table_force=closed_table_force, diagnosis=diagnosis)
 
 
-def _diagnose(closed: tuple[Contact, ...], p: VerifyParams) -> str:
-    """What the closing did that explains a failed grasp: no contact, one link only, or a hand that pressed the
-    object down onto the table harder than its weight (the lift must then first overcome that push)."""
+def _diagnose(closed: tuple[Contact, ...], links: tuple[str, ...], p: VerifyParams) -> str:
+    """What the closing did that explains a failed grasp (its contacts ``closed`` on the distinct ``links``): no
+    contact, one link only, or a hand that pressed the object down onto the table harder than its weight (the
+    lift must then first overcome that push)."""
     if not closed:
         return "the hand closed without touching the object"
-    links = sorted({ct.link for ct in closed})
     if len(links) == 1:
         return f"the hand closed with one link on the object ({links[0]})"
     weight = p.object_mass * abs(p.gravity)
