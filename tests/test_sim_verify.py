@@ -149,6 +149,22 @@ def test_too_little_friction_slips(sdh, good):
     assert res.displacement > FAST.max_displacement
     assert len(res.closed_links) == 3  # it closed on the cylinder, then the cylinder slid out
     assert res.contacts_kept or "3 did when the hand had closed" in res.reason
+    # It slid as the palm rose (friction below the weight from the first lift step on), not in the shake.
+    lift = res.motion_by_phase["lift"]
+    assert lift["displacement"] > FAST.max_displacement
+    assert "during the lift" in res.diagnosis
+
+
+def test_the_motion_by_phase_accumulates_to_the_final_one(good, sdh):
+    """Each phase's motion is counted from the end of closing: the last phase's is the verdict's, and a grasp that
+    holds stays within the limits through every phase; a run stopped in the lift has no later phases."""
+    assert list(good.motion_by_phase) == ["lift", "hold", "shake", "final"]
+    final = good.motion_by_phase["final"]
+    assert final["displacement"] == good.displacement and final["rotation_deg"] == good.rotation_deg
+    for m in good.motion_by_phase.values():
+        assert m["displacement"] < FAST.max_displacement and m["rotation_deg"] < FAST.max_rotation_deg
+    short = _run_sdh(sdh, sdh.home, params=dataclasses.replace(FAST, stop_when_dropped=True))
+    assert "final" not in short.motion_by_phase and set(short.motion_by_phase) <= {"lift"}
 
 
 def test_a_plan_that_never_closes_fails_the_lift(sdh):

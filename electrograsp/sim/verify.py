@@ -53,7 +53,9 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    has moved more than ``max_displacement`` from the palm: nothing can bring it back), judged there.
    A failed grasp also gets a ``diagnosis`` from the contacts when the closing ended (recorded with the table's
    force on the object, which with the hand's balance the weight at rest): a hand that closed without touching,
-   with one link only, or pressed the object onto the table with more than ``PRESSED_DOWN`` times its weight.
+   with one link only, or pressed the object onto the table with more than ``PRESSED_DOWN`` times its weight;
+   and, if the object moved or turned too much, the phase that moved it most (``motion_by_phase``: its motion
+   relative to the palm at the end of the lift, hold, shake and final rest).
 
 Closing joints: the hand joints (``hand_joints``; by default the actuated joints that move links of the
 hand, the subtree of its mount) except those that move the grasp-centre link itself (a wrist, such as
@@ -305,7 +307,11 @@ class VerifyResult:
     closed_contacts: tuple[Contact, ...] = ()  # robot-object contacts when the closing ended (before the lift)
     closed_table_force: np.ndarray = field(default_factory=lambda: np.full(3, math.nan))  # [N] (3,) the table's
     #   force on the object then (world frame); with net_force(closed_contacts) and the weight it balances at rest
-    diagnosis: str = ""  # for a failed grasp, what the closing did that explains it ("" if nothing stands out)
+    diagnosis: str = ""  # for a failed grasp, what the closing did that explains it and, if the object moved too
+    #   much, the phase that moved it most ("" if nothing stands out)
+    motion_by_phase: dict = field(default_factory=dict)  # {"lift" | "hold" | "shake" | "final": {"displacement": [m],
+    #   "rotation_deg": [deg]}}: the object's motion relative to the palm from the end of closing to the end of each
+    #   phase reached (a grasp that shifts as the table's support goes, against one that slips in the shake)
 
     def to_dict(self) -> dict:
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
@@ -774,7 +780,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     closed_table_force = net_force(contacts_between(c, sim.table, sim.obj))
 
     # 5. lift, hold, shake
-    rise, _phases = _rise_profile(p)
+    rise, phases = _rise_profile(p)
     ik_err = 0.0
 
     def dropped(k: int) -> bool:
@@ -784,6 +790,15 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         return (np.linalg.norm(rel[:3, 3] - rel_close[:3, 3]) > p.max_displacement
                 and not contacts_between(c, sim.robot.body, sim.obj, sim.link_names, min_force=CONTACT_MIN_FORCE))
 
+    # The object's pose relative to the palm at the end of each phase (lift, hold, shake, final rest) it reached.
+    ends = dict(zip(np.cumsum(list(phases.values())).tolist(), phases, strict=True))
+    at_phase_end: dict[str, np.ndarray] = {}
+
+    def record(k: int) -> None:
+        name = ends.get(k)
+        if name is not None and name not in at_phase_end:
+            at_phase_end[name] = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
+
     stopped = False
     if arm.size:
         path, ik_err = _lift_path(model, arm, qf, base_pose, sim.palm_name, sim.grasp_offset, rise)
@@ -791,6 +806,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         for k in range(len(rise)):
             sim.command(arm, path[k, arm], vel[k, arm], effort[arm])
             sim.step()
+            record(k + 1)
             if dropped(k + 1):
                 stopped = True
                 break
@@ -800,6 +816,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
             moved[2, 3] += dz
             sim.move_base(moved)
             sim.step()
+            record(k + 1)
             if dropped(k + 1):
                 stopped = True
                 break
@@ -810,6 +827,8 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     diverged = not np.isfinite(obj_end).all() or np.abs(obj_end[:3, 3]).max() > DIVERGED
     disp = float(np.linalg.norm(rel_end[:3, 3] - rel_close[:3, 3]))
     rot = _angle_deg(rel_close[:3, :3].T @ rel_end[:3, :3])
+    motion = {name: (float(np.linalg.norm(rel[:3, 3] - rel_close[:3, 3])),
+                     _angle_deg(rel_close[:3, :3].T @ rel[:3, :3])) for name, rel in at_phase_end.items()}
     contacts = tuple(contacts_between(c, sim.robot.body, sim.obj, sim.link_names, min_force=CONTACT_MIN_FORCE))
     links = tuple(sorted({ct.link for ct in contacts}))
     on_table = bool(contacts_between(c, sim.obj, sim.table, min_force=CONTACT_MIN_FORCE))
@@ -843,7 +862,12 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         reasons.append(f"the arm cannot lift the palm as asked (IK residual {ik_err * 1000:.1f} mm)")
     if collision.collided and p.fail_on_collision:
         reasons.append(_collision_reason(collision))
-    diagnosis = _diagnose(closed_contacts, closed_links, p) if reasons else ""
+    diagnosis = ""
+    if reasons:
+        # where the hand held it with two links or more: which phase moved it out of the grasp
+        moved = len(closed_links) >= 2 and (disp > p.max_displacement or rot > p.max_rotation_deg)
+        diagnosis = "; ".join(d for d in (_diagnose(closed_contacts, closed_links, p),
+                                          _phase_of_motion(motion, p) if moved else "") if d)
     return VerifyResult(
         success=not reasons, reason="; ".join(reasons) or "ok", displacement=disp, rotation_deg=rot,
         contacts_kept=kept, contacts=contacts, contact_links=links, epsilon=eps, mu=mu, on_table=on_table,
@@ -852,7 +876,25 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         tracking_error_joint=model.actuated[err_joint], closing_joints=tuple(model.actuated[i] for i in closing),
         closing_time=closing_time, closing_stalled=stalled, closed_links=closed_links, lift_ik_error=ik_err,
         object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0,
-        closed_contacts=closed_contacts, closed_table_force=closed_table_force, diagnosis=diagnosis)
+        closed_contacts=closed_contacts, closed_table_force=closed_table_force, diagnosis=diagnosis,
+        motion_by_phase={k: {"displacement": d, "rotation_deg": r} for k, (d, r) in motion.items()})
+
+
+def _phase_of_motion(motion: dict[str, tuple[float, float]], p: VerifyParams) -> str:
+    """Which phase of lift, hold, shake and final rest moved the object most relative to the palm (each phase's
+    ``motion`` (displacement [m], rotation [deg]) is counted from the end of closing; the increments are
+    compared as fractions of their limits): "" without a reached phase."""
+    if not motion:
+        return ""
+    prev, steps = (0.0, 0.0), []
+    for name, (d, r) in motion.items():
+        steps.append((max(d - prev[0], 0.0) / p.max_displacement + max(r - prev[1], 0.0) / p.max_rotation_deg, name,
+                      d - prev[0], r - prev[1]))
+        prev = (d, r)
+    _, name, dd, dr = max(steps)
+    when = {"lift": "during the lift", "hold": "while held still at the top",
+            "shake": "in the shake", "final": "at rest after the shake"}[name]
+    return f"it moved most {when}: {dd * 100:+.1f} cm, {dr:+.1f} deg relative to the palm"
 
 
 def _diagnose(closed: tuple[Contact, ...], links: tuple[str, ...], p: VerifyParams) -> str:
