@@ -827,8 +827,9 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     diverged = not np.isfinite(obj_end).all() or np.abs(obj_end[:3, 3]).max() > DIVERGED
     disp = float(np.linalg.norm(rel_end[:3, 3] - rel_close[:3, 3]))
     rot = _angle_deg(rel_close[:3, :3].T @ rel_end[:3, :3])
-    motion = {name: (float(np.linalg.norm(rel[:3, 3] - rel_close[:3, 3])),
-                     _angle_deg(rel_close[:3, :3].T @ rel[:3, :3])) for name, rel in at_phase_end.items()}
+    motion = {name: {"displacement": float(np.linalg.norm(rel[:3, 3] - rel_close[:3, 3])),
+                     "rotation_deg": _angle_deg(rel_close[:3, :3].T @ rel[:3, :3])}
+              for name, rel in at_phase_end.items()}
     contacts = tuple(contacts_between(c, sim.robot.body, sim.obj, sim.link_names, min_force=CONTACT_MIN_FORCE))
     links = tuple(sorted({ct.link for ct in contacts}))
     on_table = bool(contacts_between(c, sim.obj, sim.table, min_force=CONTACT_MIN_FORCE))
@@ -877,18 +878,20 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         closing_time=closing_time, closing_stalled=stalled, closed_links=closed_links, lift_ik_error=ik_err,
         object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0,
         closed_contacts=closed_contacts, closed_table_force=closed_table_force, diagnosis=diagnosis,
-        motion_by_phase={k: {"displacement": d, "rotation_deg": r} for k, (d, r) in motion.items()})
+        motion_by_phase=motion)
 
 
-def _phase_of_motion(motion: dict[str, tuple[float, float]], p: VerifyParams) -> str:
-    """Which phase of lift, hold, shake and final rest moved the object most relative to the palm (each phase's
-    ``motion`` (displacement [m], rotation [deg]) is counted from the end of closing; the increments are
-    compared as fractions of their limits): "" without a reached phase."""
+def _phase_of_motion(motion: dict[str, dict[str, float]], p: VerifyParams) -> str:
+    """Which phase of lift, hold, shake and final rest moved the object most relative to the palm (``motion`` as
+    ``VerifyResult.motion_by_phase``, counted from the end of closing; each phase's growth of the displacement and
+    the rotation compared as fractions of their limits): "" without a reached phase."""
     if not motion:
         return ""
+    limits = (max(p.max_displacement, LIMIT_TOL), max(p.max_rotation_deg, LIMIT_TOL))
     prev, steps = (0.0, 0.0), []
-    for name, (d, r) in motion.items():
-        steps.append((max(d - prev[0], 0.0) / p.max_displacement + max(r - prev[1], 0.0) / p.max_rotation_deg, name,
+    for name, m in motion.items():
+        d, r = m["displacement"], m["rotation_deg"]
+        steps.append((max(d - prev[0], 0.0) / limits[0] + max(r - prev[1], 0.0) / limits[1], name,
                       d - prev[0], r - prev[1]))
         prev = (d, r)
     _, name, dd, dr = max(steps)
