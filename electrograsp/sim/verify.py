@@ -794,10 +794,9 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     ends = dict(zip(np.cumsum(list(phases.values())).tolist(), phases, strict=True))
     at_phase_end: dict[str, np.ndarray] = {}
 
-    def record(k: int) -> None:
-        name = ends.get(k)
-        if name is not None and name not in at_phase_end:
-            at_phase_end[name] = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
+    def record(k: int) -> None:  # after step k of the lift profile (each k comes once)
+        if k in ends:
+            at_phase_end[ends[k]] = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
 
     stopped = False
     if arm.size:
