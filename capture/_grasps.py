@@ -26,6 +26,9 @@ __all__ = ["GRASPS", "GraspSpec", "grasp_posture", "object_for"]
 CONTACT_CLEARANCE = 0.001
 #: Weights of the IK residuals: pad targets, palm axes [per rad, as m], grasp centre, penetration, posture.
 W_PAD, W_AXIS, W_CENTRE, W_PENETRATION, W_POSTURE = 1.0, 0.02, 0.2, 5.0, 0.003
+#: Extra IK starts: these thumb joints at these fractions of their ranges (every combination).
+THUMB_START_JOINTS = ("hh_thumb_cmc_abd_joint", "hh_thumb_cmc_flex_joint")
+THUMB_START_FRACTIONS = (0.0, 0.5, 1.0)
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,7 @@ GRASPS: dict[str, GraspSpec] = {
     # Held by the neck from behind, the index finger on the trigger's front face, thumb around +y.
     "spray_bottle": GraspSpec(
         "spray_bottle",
-        pads={"index_tip": (0.039, 0.0, 0.209), "thumb_tip": _on_cylinder(_NECK_R, 80.0, 0.212),
+        pads={"index_tip": (0.039, 0.0, 0.209), "thumb_tip": _on_cylinder(_NECK_R, 80.0, 0.190),
               "middle_tip": _on_cylinder(_NECK_R, -40.0, 0.196)},
         palm_normal=(1.0, 0.0, 0.0), finger_direction=(0.0, -1.0, 0.0), centre=(0.0, 0.0, 0.204),
         approach=(-1.0, -0.3, 0.3), curl=0.9, style="power (index on the trigger)"),
@@ -170,7 +173,20 @@ def grasp_posture(spec: GraspSpec, hand_length: float, *, world_from_object: np.
     cur = kin.link_poses(q0)[0, gc_link]
     q0[:3] = centre_world - (cur[:3, :3] @ gc_off + cur[:3, 3])
     lo, hi = model.lower.copy(), model.upper.copy()
-    sol = least_squares(residual, np.clip(q0, lo, hi), bounds=(lo, hi), x_scale="jac", max_nfev=400)
+    # The rest posture, then the thumb's base joints set across their ranges: from the rest posture alone the
+    # thumb can end on the wrong side of the object (the spray bottle's: at the fingers' side of the neck,
+    # 3 cm from its target). The lowest cost wins.
+    thumb = [model.actuated.index(n) for n in THUMB_START_JOINTS]
+    starts = [q0]
+    for fracs in np.array(np.meshgrid(*[THUMB_START_FRACTIONS] * len(thumb))).reshape(len(thumb), -1).T:
+        qs = q0.copy()
+        qs[thumb] = lo[thumb] + fracs * (hi[thumb] - lo[thumb])
+        starts.append(qs)
+    sol = None
+    for qs in starts:
+        cand = least_squares(residual, np.clip(qs, lo, hi), bounds=(lo, hi), x_scale="jac", max_nfev=400)
+        if sol is None or cand.cost < sol.cost:
+            sol = cand
     q = sol.x
     pts = kin.points(q)[0] @ inv[:3, :3].T + inv[:3, 3]
     _, _, dist = obj.closest(pts)

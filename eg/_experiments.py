@@ -151,10 +151,10 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     from electrograsp.sim._scene import Obstacle
     from electrograsp.sim.verify import VerifyParams, verify_grasp
     from electrograsp.transfer import (
-        closing_direction,
         encode,
         encode_demonstration,
         fingertip_mapping,
+        grasp_closing,
         joint_mapping,
         place_base,
         plan_transfer,
@@ -191,11 +191,13 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         obstacles_obj.append(trimesh.primitives.Box(extents=ext, transform=pose))  # an exact box to the planner
         obstacles_world.append(Obstacle.box(ext, world_from_object @ pose))
     pairs = point_pairs(demo.model(), model, prof.kinds)
-    # The base is placed for the nominal object pose, around the table and the obstacles standing there:
-    # once per experiment (every seed and method shares it; the robot stays while the object moves).
+    # The base is placed for the nominal object pose around the table, once per experiment (every seed and method
+    # shares it; the robot stays while the object moves). The obstacles do not move it: as on a real bench, where
+    # the arm is bolted down and the obstacle is put between it and the object, the robot stands where it stands
+    # without them (the plan must find the way around; a base moved aside made the approach the easy part).
     if exp.name not in ctx.bases:
         ctx.bases[exp.name] = place_base(model, human, table, pairs, scene_at=lambda b: planning_scene(
-            obstacles_obj, np.linalg.inv(b), table, world_from_object))
+            [], np.linalg.inv(b), table, world_from_object))
     base_nominal = ctx.bases[exp.name]
     base_world = world_from_object @ base_nominal
     # The object moved on the table (about its own vertical axis): the robot stays.
@@ -213,6 +215,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
                              object_from_base=object_from_base, human=human, world_from_object=world_obj)
         q, sq = plan.q, plan.smooth_q
         info = plan.aico
+        closing = plan.close_direction
     else:
         if method == "fingertip":
             q = fingertip_mapping(human, pairs, model, object_from_base)
@@ -222,6 +225,9 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
             raise ValueError(f"unknown method {method!r}")
         sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj,
                                             world_from_object=world_obj)[0].q)
+        # the same rule as the plan's: the fingers the human grasped with close, none resting on top
+        closing = grasp_closing(model, q[-1], mesh, object_from_base, human=human,
+                                pairs=point_pairs(demo.model(), model, ("tip",)))
     plan_s = time.perf_counter() - t0
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in pairs])
@@ -234,7 +240,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     t1 = time.perf_counter()
     res = verify_grasp(model, sq[::SIM_DECIMATE], SMOOTH_CYCLE * SIM_DECIMATE, mesh, world_obj, base_world,
                        obstacles=obstacles_world, params=vparams, out_dir=out_dir,
-                       close_direction=closing_direction(model),
+                       close_direction=closing,
                        cache_dir=(ctx.cache / "vhacd") if ctx.cache else None)
     record = {"experiment": exp.name, "method": method, "seed": seed, "success": bool(res.success),
               "reason": res.reason, "final_uv_error_median_rad": float(np.median(err)),

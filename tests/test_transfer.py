@@ -147,6 +147,10 @@ def test_a_short_transfer_reaches_the_human_coordinates_and_round_trips(demo, sp
     plan.save(path)
     back = load_plan(path)
     assert np.array_equal(back.q, plan.q) and back.pairs == plan.pairs and back.summary() == plan.summary()
+    # the plan's closing is the kinematic one on the fingers that close, and the file keeps it
+    kinematic = closing_direction(model)
+    assert np.all((plan.close_direction == 0) | (plan.close_direction == kinematic)) and np.any(plan.close_direction)
+    assert np.array_equal(back.close_direction, plan.close_direction)
 
 
 def test_the_same_encoding_plans_onto_another_object_without_retuning(demo, sphere_field, tmp_path_factory):

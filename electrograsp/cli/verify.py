@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     params = VerifyParams(render=True, video=True) if args.render else VerifyParams()
     dt = float(plan.smooth_t[1] - plan.smooth_t[0]) * DECIMATE
     res = verify_grasp(model, plan.smooth_q[::DECIMATE], dt, plan.object_mesh, plan.world_from_object,
-                       plan.base_in_world(), params=params, out_dir=args.render)
+                       plan.base_in_world(), params=params, out_dir=args.render, close_direction=plan.close_direction)
     out = {"plan": str(args.plan), "robot": plan.robot, "target": plan.target, **res.to_dict()}
     if args.json:
         emit_json(out)

@@ -16,6 +16,7 @@ convert to one with ``capture.session.Session.demonstration()``.
 from ._joints import arm_joints, hand_joints
 from .approach import ApproachParams, Execution, execute_grasp
 from .baselines import JOINT_MAPS, closing_direction, fingertip_mapping, joint_mapping
+from .closing import grasp_closing, resting_tips
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample, standing_frame
 from .grasp_pose import GraspPose, GraspPoseParams, solve_grasp_pose
@@ -34,5 +35,6 @@ from .profiles import PROFILES, TransferProfile, profile
 __all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "BasePlacement", "Demonstration", "Encoding", "Execution",
            "GraspPose", "GraspPoseParams", "PointPair", "TransferPlan", "TransferProfile", "arm_joints",
            "closing_direction", "encode", "encode_demonstration", "execute_grasp", "executed_trajectory",
-           "fingertip_mapping", "hand_joints", "joint_mapping", "load_plan", "place_base", "plan_transfer",
-           "point_pairs", "profile", "resample", "rigid_links", "solve_grasp_pose", "standing_frame"]
+           "fingertip_mapping", "grasp_closing", "hand_joints", "joint_mapping", "load_plan", "place_base",
+           "plan_transfer", "point_pairs", "profile", "resample", "resting_tips", "rigid_links", "solve_grasp_pose",
+           "standing_frame"]

@@ -35,6 +35,7 @@ from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimit
 from ._joints import finger_links, hand_links, moving_links, rigid_links
 from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
+from .closing import grasp_closing
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
 from .grasp_pose import (
@@ -194,6 +195,8 @@ class TransferPlan:
     target: str = ""  # the grasped object's name (a library name, or the demonstration's own object)
     object_mesh: trimesh.Trimesh | None = None  # the grasped object [m], object frame
     world_from_object: np.ndarray | None = None  # where it stands (the demonstration's table)
+    close_direction: np.ndarray | None = None  # (n,) in {-1, 0, +1}: how each joint closes the grasp
+    #   (:func:`.closing.grasp_closing`); None in plans written before it was stored
 
     def uv_error(self, which: str = "planned") -> np.ndarray:
         """Angular distance [rad] between the far directions of each robot point and its human partner,
@@ -236,6 +239,8 @@ class TransferPlan:
                                                  dtype=np.uint8)
         if self.world_from_object is not None:
             arrays["world_from_object"] = self.world_from_object
+        if self.close_direction is not None:
+            arrays["close_direction"] = self.close_direction
         arrays["meta"] = np.frombuffer(json.dumps(meta, default=float).encode(), dtype=np.uint8)
         buf = io.BytesIO()
         np.savez_compressed(buf, **arrays)
@@ -261,7 +266,7 @@ def load_plan(path) -> TransferPlan:
     return TransferPlan(meta["robot"], meta["profile"], meta["object"], a["t"], a["q"], a["init"],
                         a["object_from_base"], tuple(PointPair(**p) for p in meta["pairs"]), human, planned,
                         meta["aico"], a.get("smooth_t"), a.get("smooth_q"), meta.get("info", {}),
-                        meta.get("target", ""), mesh, a.get("world_from_object"))
+                        meta.get("target", ""), mesh, a.get("world_from_object"), a.get("close_direction"))
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -407,6 +412,8 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
              profile.name, res.iterations, res.stop_reason,
              float(np.median(_angle(planned.uvp[-1], goal.uvp[-1]))))
     target_name = target or getattr(getattr(field_, "obj", None), "name", None) or demo.object_name
+    closing = grasp_closing(model, q[-1], mesh, base, human=human, pairs=point_pairs(demo.model(), model, ("tip",)),
+                            kinematics=kin)
     return TransferPlan(model.name, profile.name, demo.object_name, human.t, q, init, base, pairs, human, planned,
                         aico, st, sq, info, target_name, mesh,
-                        None if world is None else np.asarray(world, float))
+                        None if world is None else np.asarray(world, float), closing)

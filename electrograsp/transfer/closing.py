@@ -1,0 +1,125 @@
+"""Which fingers squeeze when a planned grasp closes: the ones the human grasped with, none resting on top.
+
+The kinematic closing (:func:`.baselines.closing_direction`) flexes every finger. Two kinds of finger
+hold their planned posture instead:
+
+- a finger whose human partner did not touch the object at the end of the demonstration (its fingertip's
+  potential below :data:`CONTACT_POTENTIAL`: the conductor is at 1 V, and the potential falls off within
+  millimetres of the surface). The grasp transferred is the human's contact set, not a fist: a ring finger
+  curled 1 cm over a bottle's shoulder would only close onto it.
+- a finger whose tip lies on an upward-facing part of the object (:func:`resting_tips`: the shoulder of a
+  bottle under a neck grasp, the top of a sphere under a hand from above). Flexing, it can only push the
+  object down: onto the table while it stands, and into a swing or a slip once the lift takes the table
+  away.
+
+Every other finger closes. The first rule reads the demonstration's electric coordinates (unchanged when the
+grasp moves to another object), the second the robot's grasp posture and the object: both serve the
+electrostatic transfer and the baselines alike.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+
+import numpy as np
+import trimesh
+
+from ..errors import InvalidInputError
+from ..kinematics import Kinematics
+from ..kinematics.model import RobotModel
+from .baselines import closing_direction
+from .correspondence import PointPair
+from .encode import Encoding
+
+log = logging.getLogger(__name__)
+
+__all__ = ["CONTACT_POTENTIAL", "RESTING_ANGLE_DEG", "grasp_closing", "resting_tips"]
+
+#: A tip whose nearest surface faces up within this angle rests on top of the object [deg]: 45 deg is where
+#: the push along the inward normal has as much downward as sideways component.
+RESTING_ANGLE_DEG = 45.0
+#: A human fingertip at this potential or above touches the object [V]: the conductor is at 1 V; on the
+#: bundled sessions touching pads (<= 5 mm off the surface) read 0.945-1.0 V, the fingers curled past the
+#: object 0.45-0.85 V.
+CONTACT_POTENTIAL = 0.9
+#: Beyond this distance from the surface the outward direction is the tip's own offset from its closest point
+#: (robust at edges and rims); nearer, the closest face's normal [m].
+NORMAL_FROM_OFFSET = 0.002
+#: A joint moves a tip when the tip's Jacobian column is longer than this [m/rad].
+MOVES_TIP = 1e-6
+
+
+def resting_tips(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh, object_from_base: np.ndarray,
+                 *, up=(0.0, 0.0, 1.0), kinematics: Kinematics | None = None) -> dict[str, bool]:
+    """{tip point name: rests on top} for ``model``'s fingertips (roles ``*_tip``) at ``q (n,)`` [rad].
+
+    ``object_mesh`` the object [m] in its frame, ``object_from_base (4, 4)`` the robot base in that frame,
+    ``up (3,)`` the table's normal in the object frame (objects stand on their z = min, z up).
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape != (model.dof,) or not np.isfinite(q).all():
+        raise InvalidInputError(f"q must be {model.dof} finite joint values [rad] of {model.name}, got shape "
+                                f"{q.shape}")
+    up = np.asarray(up, dtype=float)
+    if up.shape != (3,) or not np.linalg.norm(up) > 0:
+        raise InvalidInputError(f"up must be a non-zero 3-vector (object frame), got {up!r}")
+    up = up / np.linalg.norm(up)
+    tips = [p for p in model.points if p.role.endswith("_tip")]
+    if not tips:
+        return {}
+    kin = kinematics if kinematics is not None else Kinematics(model)
+    pts = kin.points(q)[0][[model.point_index(p.name) for p in tips]]
+    base = np.asarray(object_from_base, dtype=float)
+    pts = pts @ base[:3, :3].T + base[:3, 3]
+    # brute force over the triangles: a handful of tips (trimesh's tree search would need rtree)
+    closest, dist, tri = trimesh.proximity.closest_point_naive(object_mesh, pts)
+    outward = np.array(object_mesh.face_normals[tri], dtype=float)
+    off = pts - closest
+    inside = np.einsum("ij,ij->i", off, outward) < 0.0
+    far = (dist > NORMAL_FROM_OFFSET) & ~inside
+    outward[far] = off[far] / dist[far, None]
+    cos_limit = np.cos(np.radians(RESTING_ANGLE_DEG))
+    return {p.name: bool(o @ up > cos_limit) for p, o in zip(tips, outward, strict=True)}
+
+
+def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh, object_from_base: np.ndarray,
+                  *, human: Encoding | None = None, pairs: Sequence[PointPair] = (), up=(0.0, 0.0, 1.0),
+                  kinematics: Kinematics | None = None) -> np.ndarray:
+    """Closing direction (n,) in {-1, 0, +1} for the grasp posture ``q (n,)`` [rad] (module docstring): the
+    kinematic one (:func:`.baselines.closing_direction`) with 0 on every joint that moves only fingertips
+    that hold: resting on top of the object (:func:`resting_tips`; the other arguments as there) or, with
+    the demonstration's encoding ``human`` and the point correspondence ``pairs``, whose human partner's tip
+    ends below :data:`CONTACT_POTENTIAL`. A joint that also moves a closing tip (a palm joint) still closes;
+    robot tips without a partner in ``pairs`` are judged by the first rule alone. Where the rules would hold
+    every finger, all close (a grasp that closes nothing cannot hold), with a warning."""
+    kin = kinematics if kinematics is not None else Kinematics(model)
+    direction = closing_direction(model)
+    resting = resting_tips(model, q, object_mesh, object_from_base, up=up, kinematics=kin)
+    holds = dict(resting)
+    if human is not None:
+        for p in pairs:
+            if p.kind != "tip" or p.robot not in holds:
+                continue
+            if p.human not in human.point_names:
+                raise InvalidInputError(f"pair {p.human}->{p.robot}: the encoding has no point {p.human!r} "
+                                        f"(it has {list(human.point_names)})")
+            if human.uvp[-1, human.point_names.index(p.human), 2] < CONTACT_POTENTIAL:
+                holds[p.robot] = True
+    if not any(holds.values()):
+        return direction
+    names = list(holds)
+    idx = [model.point_index(n) for n in names]
+    _, jac = kin.attached(np.asarray(q, dtype=float), kin.point_links[idx], kin.point_offsets[idx])
+    moved = np.linalg.norm(jac[0], axis=1) > MOVES_TIP  # (tips, n): which tips each joint moves
+    hold = np.array([holds[n] for n in names])
+    out = direction.copy()
+    for j in np.flatnonzero(direction):
+        if moved[:, j].any() and hold[moved[:, j]].all():
+            out[j] = 0.0
+    held = [n for n in names if holds[n]]
+    if not out.any():  # a grasp that closes nothing cannot hold: then every finger closes, as without the rules
+        log.warning("grasp_closing %s: every finger would hold (%s); closing them all", model.name, held)
+        return direction
+    log.debug("grasp_closing %s: tips holding %s", model.name, held)
+    return out
