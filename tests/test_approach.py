@@ -3,6 +3,8 @@ collision-free reach, and the frame that stands another object where the demonst
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import trimesh
@@ -301,3 +303,48 @@ def test_moving_links_leave_out_the_base_only():
     for name in still:  # the left-out links do not move with any joint
         i = model.link_index(name)
         np.testing.assert_allclose(kin.link_poses(q)[0][i], kin.link_poses(model.home)[0][i], atol=1e-12)
+
+
+#: The ceiling's clearance over the arm at the grasp [m]: less than the full retreat raises it, more than the shortest.
+CEILING_GAP = 0.03
+
+
+def test_an_obstacle_behind_the_hand_shortens_the_pre_grasp_instead_of_hitting_it(top_grasp):
+    """A ceiling CEILING_GAP over the arm at the top grasp: every approach line (all go up from a top grasp) of the
+    full retreat would run the arm into it; a shorter pre-grasp keeps the line clear, the palm still travelling
+    straight (its points move by the chosen retreat, less than the full one)."""
+    model, kin, _mesh, base, table_z, q_plan, obj, scene = top_grasp
+    inv = np.linalg.inv(base)
+    cm = CollisionModel(model, kin)
+    slab = 0.02
+
+    def ceiling_at(z):
+        box = trimesh.creation.box(extents=[2.0, 2.0, slab], transform=trimesh.transformations.translation_matrix(
+            [0.0, 0.0, z + slab / 2]))  # its underside at z
+        return obstacle_from_mesh(box, inv)
+
+    lo, hi = table_z, table_z + 2.0  # bisection for the height at which the grasp clears it by CEILING_GAP
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        if cm.obstacle_distances_batch(q_plan[-1:], [ceiling_at(mid)], gradient=False).distance.min() < CEILING_GAP:
+            lo = mid
+        else:
+            hi = mid
+    ceiling = ceiling_at(hi)
+    gap = cm.obstacle_distances_batch(q_plan[-1:], [ceiling], gradient=False).distance.min()
+    assert 0.5 * CEILING_GAP < gap < 2 * CEILING_GAP  # the set-up: the grasp itself clears the ceiling
+    world = [*scene, ceiling]
+    p = ApproachParams()
+    stuck = execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=world,
+                          params=dataclasses.replace(p, min_retreat=p.retreat))
+    ex = execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=world, params=p)
+
+    def line_room(e):
+        return cm.obstacle_distances_batch(e.q[e.pre_grasp:e.contact + 1], [ceiling], gradient=False).distance.min()
+
+    assert line_room(stuck) < p.scene_clearance  # the full retreat cannot clear it (else the test proves nothing)
+    assert line_room(ex) >= p.scene_clearance - 1e-4
+    gl = model.link_index(model.config["grasp_center"]["link"])
+    off = [model.config["grasp_center"]["offset"]]
+    ends = [kin.attached(ex.q[i], [gl], off, jacobian=False)[0][0, 0] for i in (ex.pre_grasp, ex.contact)]
+    assert p.min_retreat - 1e-3 <= np.linalg.norm(ends[0] - ends[1]) < p.retreat - 1e-3

@@ -11,10 +11,12 @@ A robot grasp is therefore executed in stages, as real grasp pipelines do:
    searched range) until all its links clear the object by ``clearance`` and the table and obstacles by
    ``scene_clearance``, at the grasp and all along the line (an open finger wrapped behind the object
    sweeps through it as the palm comes in); the open hand is ``q_open``. If no opening clears that line,
-   or the arm would touch the table or an obstacle on it, the line is tilted halfway up, then straight up,
-   and the best of them kept. If even the best leaves the open hand in (or within ``backoff_below`` of) the
-   object, a link the opening does not move away is in it: the grasp backs off along the line by the
-   shortfall to ``clearance`` (at most ``max_backoff``), and the closing makes up the gap.
+   or the arm or an open finger would touch the table or an obstacle on it, the line is tilted halfway up,
+   then straight up; if none of them clears, the same with shorter lines (``RETREAT_FRACTIONS`` of
+   ``retreat``, down to ``min_retreat``: an obstacle behind the hand), and the best of them kept. If even
+   the best leaves the open hand in (or within ``backoff_below`` of) the object, a link the opening does not
+   move away is in it: the grasp backs off along the line by the shortfall to ``clearance`` (at most
+   ``max_backoff``), and the closing makes up the gap.
 3. **Reach.** The planned motion, shifted in joint space by a smooth blend so that it ends at the
    pre-grasp with the hand open, instead of at the grasp, then re-planned by AICO around the object and the
    scene; where its path between knots still comes too close, on 4x the knots, then from further back along
@@ -51,6 +53,8 @@ log = logging.getLogger(__name__)
 
 #: IK steps per knot of the approach line.
 LINE_SUBSTEPS = 4
+#: Pre-grasp distances tried, as fractions of ApproachParams.retreat (down to its min_retreat), longest first.
+RETREAT_FRACTIONS = (1.0, 0.75, 0.5, 0.375)
 #: Spread of the three palm points that hold the palm's orientation along the line [m].
 PALM_SPREAD = 0.05
 #: A fallback approach direction is tried only if it differs from those before by more than this [deg].
@@ -98,6 +102,8 @@ class ApproachParams:
     clearance: float = 0.012  # [m] every finger link at least this far from the object in the pre-shape
     contact_gap: float = 0.010  # [m] the executed closing stops this far short of the object
     retreat: float = 0.08  # [m] the pre-grasp's palm backs off this far along its normal
+    min_retreat: float = 0.03  # [m] ... or, where no approach line that long clears the table and obstacles (one
+    #   behind the hand), as little as this (RETREAT_FRACTIONS of ``retreat``)
     open_span: float = 1.2  # [rad] largest opening of a closing joint searched (within its limits)
     open_samples: int = 13  # openings searched per joint group, evenly in [0, open_span] (0.1 rad apart)
     scene_clearance: float = 0.008  # [m] the pre-shaped fingers stay this far off the table and obstacles
@@ -123,7 +129,7 @@ class ApproachParams:
     close_knots: int = 3  # knots of the closing
 
     def __post_init__(self) -> None:
-        for name in ("clearance", "retreat", "open_span", "table_margin", "scene_clearance", "detour"):
+        for name in ("clearance", "retreat", "min_retreat", "open_span", "table_margin", "scene_clearance", "detour"):
             if not getattr(self, name) > 0:
                 raise InvalidInputError(f"ApproachParams.{name} must be > 0, got {getattr(self, name)!r}")
         if not 0 <= self.contact_gap < self.clearance:
@@ -410,33 +416,41 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     hand = hand_joints(model, kin)
     fixed = np.full((len(steps), model.dof), np.nan)
     fixed[:, hand] = q_grasp[hand]  # the line moves the arm only: the palm's points do not depend on the fingers
-    moved = {name for _, names in fingers for name in names}
-    rigid = cm.prims_of([n for n in model.link_names if n not in moved])
+    every = cm.prims_of(moving_links(model, kin))  # the arm's base stands on the table: it cannot leave it
 
-    def approach_line(q_grasp: np.ndarray, ref: np.ndarray, directions: list[np.ndarray]):
-        """(score, back, line, q_open, q_contact, clear) of the best of ``directions`` for the grasp ``q_grasp``
-        (its palm points at ``ref``): the first that clears everything, else the least short of it."""
+    def approach_line(q_grasp: np.ndarray, ref: np.ndarray, directions: list[np.ndarray], retreats):
+        """(score, back, line, q_open, q_contact, clear, retreat) of the best of ``directions`` and ``retreats``
+        [m] for the grasp ``q_grasp`` (its palm points at ``ref``): the first that clears everything (every
+        direction at the longest retreat first), else the least short of it."""
         openings = _openings(model, cm, q_grasp, closing, fingers, obj, list(scene), params)
         best = None
-        for back in directions:
-            targets = ref[None] + (steps[:, None, None] * params.retreat) * back[None, None, :]
-            line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
-                         fixed=fixed)[::LINE_SUBSTEPS][::-1]
-            q_open, q_contact, clear = _open_hand(model, cm, q_grasp, openings, obj, list(scene), params,
-                                                  line_arm=line[::-1])
-            line[:, hand] = q_open[hand]
-            room = (cm.obstacle_min_distance_batch(line, list(scene), prims=rigid).min() if scene and len(rigid)
-                    else np.inf)
-            # how far the worse of the two falls short (>= 0: the line is clear for the open hand and the arm)
-            score = min(clear - params.clearance, room - params.scene_clearance)
-            if best is None or score > best[0]:
-                best = (score, back, line, q_open, q_contact, clear)
-            if score >= 0:
-                break
+        for retreat in retreats:
+            for back in directions:
+                targets = ref[None] + (steps[:, None, None] * retreat) * back[None, None, :]
+                line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
+                             fixed=fixed)[::LINE_SUBSTEPS][::-1]
+                q_open, q_contact, clear = _open_hand(model, cm, q_grasp, openings, obj, list(scene), params,
+                                                      line_arm=line[::-1])
+                line[:, hand] = q_open[hand]
+                # the whole hand and arm against the scene (an open finger swept into an obstacle along the line
+                # hits it as surely as the wrist does), asked for no more room than the open hand has at the grasp
+                if scene:  # per obstacle: the table a finger grazes at the grasp does not excuse the wall behind
+                    along = _per_obstacle(cm, line, list(scene), every)  # (L, O)
+                    short_of_room = float((along.min(axis=0) - np.minimum(params.scene_clearance, along[-1])).min())
+                else:
+                    short_of_room = np.inf
+                # how far the worse of the two falls short (>= 0: the line is clear for the open hand and the arm)
+                score = min(clear - params.clearance, short_of_room)
+                if best is None or score > best[0]:
+                    best = (score, back, line, q_open, q_contact, clear, retreat)
+                if score >= 0:
+                    return best
         return best
 
-    _, back, line, q_open, q_contact, clear = approach_line(
-        q_grasp, ref, _retreat_directions(normal, pts[0][2], table_z, params))
+    # Shorter pre-grasps only where no direction clears at the full retreat (an obstacle behind the hand).
+    retreats = [params.retreat * f for f in RETREAT_FRACTIONS if params.retreat * f >= params.min_retreat - 1e-12]
+    _, back, line, q_open, q_contact, clear, retreat = approach_line(
+        q_grasp, ref, _retreat_directions(normal, pts[0][2], table_z, params), retreats)
     # No pre-shape keeps the open hand out of the object (a link the fingers' opening does not move away sits in
     # it): the grasp backs off along the approach line by the shortfall to the clearance, and the closing, which
     # goes on until the grip's force limit stops it, makes up the difference.
@@ -448,13 +462,13 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
         shifted = ref + need * back  # ``ref``: where the palm's points are now (after any earlier step)
         q_back = track(model, kin, links, offs, shifted[None], np.ones(3), q_grasp, base_pose=base_pose,
                        fixed=fixed[:1])[0]
-        cand = approach_line(q_back, shifted, [back])
+        cand = approach_line(q_back, shifted, [back], [retreat])
         if cand[5] <= clear:
             break
         rate = max((cand[5] - clear) / need, BACKOFF_MIN_RATE)
         backed += need
         ref = shifted
-        _, back, line, q_open, q_contact, clear = cand
+        _, back, line, q_open, q_contact, clear, retreat = cand
         log.debug("grasp backed off %.1f mm along the approach: pre-shape clearance %.1f mm", 1e3 * backed,
                   1e3 * clear)
     q_pre = line[0]
@@ -469,7 +483,7 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     reach[:, hand] = q_plan[0, hand] + shape * (q_open[hand] - q_plan[0, hand])
     reach, short = _replan_reach(model, cm, reach, [obj, *scene], params)
     if short < 0:  # the planned motion's way in cuts through the object: come in from further out along the line
-        far = track(model, kin, links, offs, ref[None] + (params.retreat + params.detour) * back[None, None, :],
+        far = track(model, kin, links, offs, ref[None] + (retreat + params.detour) * back[None, None, :],
                     np.ones(3), q_pre, base_pose=base_pose, fixed=fixed[:1])[0]
         far[hand] = q_open[hand]
         detour, short_d = _replan_reach(model, cm, _detour(reach[0], far, q_pre, len(idx), hand, q_open, params),
