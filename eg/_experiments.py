@@ -36,9 +36,10 @@ SIM_DECIMATE = 4
 RENDER_FPS = 12
 #: Methods compared.
 METHODS = ("electrostatic", "fingertip", "joint")
-#: The baselines run on the first this many of an experiment's poses (the same poses the transfer gets): they
-#: fail nearly every trial, and the whole report must finish in 10 minutes on 2 cores.
-BASELINE_SEEDS = 5
+#: The baselines run on the first this many of an experiment's poses (the same poses the transfer gets): the whole
+#: report must finish in 10 minutes on 2 cores (with 5, and the grasps now holding through the whole lift, hold
+#: and shake, it took 11 min 13 s).
+BASELINE_SEEDS = 3
 #: Confidence of the success rates' intervals (Wilson score): 95 %, z = 1.96 standard normal quantile.
 CONFIDENCE_Z = 1.959963984540054
 #: Thread counts set to 1 in the trial workers' environment.
@@ -391,12 +392,16 @@ def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool 
             if progress:
                 progress(k + 1, len(jobs))
         return records
+    # The transfer's trials (2-3 times a baseline's) first, so that the short ones fill the last workers' gaps;
+    # the records come back in the jobs' order.
+    order = sorted(range(len(jobs)), key=lambda i: jobs[i][4] != "electrostatic")
     with _one_thread_per_worker(), mp.get_context("spawn").Pool(workers) as pool:
-        for k, rec in enumerate(pool.imap(_worker, jobs)):
+        for k, rec in enumerate(pool.imap(_worker, [jobs[i] for i in order])):
             records.append(rec)
             if progress:
                 progress(k + 1, len(jobs))
-    return records
+    back = np.argsort(order)
+    return [records[i] for i in back]
 
 
 @contextlib.contextmanager
