@@ -425,6 +425,7 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
         openings = _openings(model, cm, q_grasp, closing, fingers, obj, list(scene), params)
         best = None
         for retreat in retreats:
+            blocked = True  # every direction runs into the scene at this retreat (a shorter line may not)
             for back in directions:
                 targets = ref[None] + (steps[:, None, None] * retreat) * back[None, None, :]
                 line = track(model, kin, links, offs, targets, np.ones(3), q_grasp, base_pose=base_pose,
@@ -445,6 +446,9 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
                     best = (score, back, line, q_open, q_contact, clear, retreat)
                 if score >= 0:
                     return best
+                blocked = blocked and short_of_room < 0
+            if not blocked:  # short of the object's clearance, not the scene's: a shorter line would not help
+                break
         return best
 
     # Shorter pre-grasps only where no direction clears at the full retreat (an obstacle behind the hand).
