@@ -186,6 +186,8 @@ def test_bad_plans_and_parameters_are_refused(top_grasp):
         ApproachParams(retreat=0.0)
     with pytest.raises(InvalidInputError, match="max_backoff"):
         ApproachParams(max_backoff=-0.01)
+    with pytest.raises(InvalidInputError, match="min_retreat <= retreat"):
+        ApproachParams(retreat=0.02, min_retreat=0.03)
 
 
 def test_standing_frame_levels_the_bottoms_and_moved_round_trips():

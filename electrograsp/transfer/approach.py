@@ -132,6 +132,9 @@ class ApproachParams:
         for name in ("clearance", "retreat", "min_retreat", "open_span", "table_margin", "scene_clearance", "detour"):
             if not getattr(self, name) > 0:
                 raise InvalidInputError(f"ApproachParams.{name} must be > 0, got {getattr(self, name)!r}")
+        if self.min_retreat > self.retreat:
+            raise InvalidInputError(f"ApproachParams needs min_retreat <= retreat (the shortest approach line is "
+                                    f"at most the full one), got {self.min_retreat!r} and {self.retreat!r}")
         if not 0 <= self.contact_gap < self.clearance:
             raise InvalidInputError("ApproachParams needs 0 <= contact_gap < clearance, got "
                                     f"{self.contact_gap!r} and {self.clearance!r}")
