@@ -329,6 +329,11 @@ def write_report(out: Path, records: list[dict], meta: dict) -> tuple[Path, Path
         for r in failed:
             why = (r.get("verify") or {}).get("diagnosis") or ""
             lines.append(f"- {r['experiment']}, pose {r['seed']}: {r['reason']}" + (f". *{why}*" if why else ""))
+    warned = [r for r in records if r.get("warnings")]
+    if warned:
+        lines += ["", "## Warnings", "", "What the planner and the verifier warned of, per trial.", ""]
+        for r in warned:
+            lines += [f"- {r['experiment']}, {r['method']}, pose {r['seed']}: {w}" for w in r["warnings"]]
     media = meta.get("media", {})
     if media:
         lines += ["", "## Runs rendered (seed 0, electrostatic transfer)", ""]
@@ -358,20 +363,47 @@ __all__ = ["BASELINE_SEEDS", "EXPERIMENTS", "METHODS", "Context", "Experiment", 
            "perturbation", "run_all", "run_trial", "target_mesh", "wilson_interval", "write_report"]
 
 
+class _TrialLog(logging.Handler):
+    """Collects a trial's warnings (and errors) as "logger: message" lines for its record: from a pool worker
+    they would otherwise go to the shared stderr, into the middle of the parent's progress line."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(f"{record.name}: {record.getMessage()}")
+
+
 def _worker(args):
-    """One trial in a pool worker (each process keeps its own Context: sessions and fields load once)."""
+    """One trial in a pool worker (each process keeps its own Context: sessions and fields load once); the
+    trial's warnings are in its record (``warnings``), not on stderr."""
     global _CTX
     out, quick, cache, exp, method, seed, render = args
-    if "_CTX" not in globals() or _CTX.out != out:
-        _CTX = Context(out=out, quick=quick, cache=cache)
+    root = logging.getLogger()
+    collect = _TrialLog()
+    # In a spawned worker the root logger has no handler of its own: Python's last resort would print to stderr.
+    quiet = not root.handlers
+    root.addHandler(collect)
+    if quiet:
+        root.addHandler(logging.NullHandler())
     try:
-        return run_trial(_CTX, exp, method, seed, render=render)
-    except Exception as exc:  # noqa: BLE001 - a failed trial is a row of the report, not a crash of the run
-        log.exception("trial %s / %s / %d failed", exp.name, method, seed)
-        return {"experiment": exp.name, "method": method, "seed": seed, "success": False,
-                "reason": f"error: {type(exc).__name__}: {exc}", "final_uv_error_median_rad": float("nan"),
-                "final_uv_error_rad": [], "planning_s": float("nan"), "verify_s": float("nan"), "planner": {},
-                "verify": {}}
+        if "_CTX" not in globals() or _CTX.out != out:
+            _CTX = Context(out=out, quick=quick, cache=cache)
+        try:
+            rec = run_trial(_CTX, exp, method, seed, render=render)
+        except Exception as exc:  # noqa: BLE001 - a failed trial is a row of the report, not a crash of the run
+            log.exception("trial %s / %s / %d failed", exp.name, method, seed)
+            rec = {"experiment": exp.name, "method": method, "seed": seed, "success": False,
+                   "reason": f"error: {type(exc).__name__}: {exc}", "final_uv_error_median_rad": float("nan"),
+                   "final_uv_error_rad": [], "planning_s": float("nan"), "verify_s": float("nan"), "planner": {},
+                   "verify": {}}
+    finally:
+        for h in root.handlers[:]:
+            if h is collect or (quiet and isinstance(h, logging.NullHandler)):
+                root.removeHandler(h)
+    rec["warnings"] = collect.messages
+    return rec
 
 
 def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool = False, workers: int = 2,

@@ -100,6 +100,7 @@ def test_reports_hold_the_runs_numbers(name, runs):
     failed = [t for t in data["trials"] if t["method"] == "electrostatic" and not t["success"]]
     assert ("## Failed trials" in text) == bool(failed)
     assert all(t["reason"] in text for t in failed)
+    assert all(w in text for t in data["trials"] for w in t["warnings"])
 
 
 def _experiments_module():
@@ -141,3 +142,20 @@ def test_wilson_interval_properties_and_coverage():
     for bad in ((11, 10), (-1, 10), (0, 0), (1.5, 3)):
         with pytest.raises(ValueError, match="wilson_interval"):
             wilson(*bad)
+
+
+def test_trial_warnings_go_into_the_record(tmp_path):
+    """A pool worker's warnings land in its trial's record (and so in the report), not on the shared stderr:
+    a trial that cannot run (no such robot) is a failed row whose warnings say why."""
+    import logging
+
+    x = _experiments_module()
+    exp = x.Experiment("broken", "spray_bottle", "no_such_robot", methods=("electrostatic",))
+    root = logging.getLogger()
+    before = list(root.handlers)
+    rec = x._worker((tmp_path, True, tmp_path / "cache", exp, "electrostatic", 0, False))
+    assert rec["success"] is False and rec["reason"].startswith("error:")
+    assert any("trial broken / electrostatic / 0 failed" in w for w in rec["warnings"])
+    assert root.handlers == before  # the worker's handlers are gone again
+    md, _ = x.write_report(tmp_path, [rec], {"seeds": 1})
+    assert "## Warnings" in md.read_text() and "trial broken" in md.read_text()
