@@ -291,6 +291,8 @@ class FriRemote:
         self.counts = {"received": 0, "answered": 0, "duplicate": 0, "stale": 0, "superseded": 0, "malformed": 0,
                        "resyncs": 0}
         self._not_newer = 0
+        self._received: list[tuple[bytes, tuple[str, int], float]] = []  # for the capture, written after the send
+        self._local_addr: tuple[str, int] = ("0.0.0.0", 0)
 
     # ------------------------------------------------------------------ life cycle
     def open(self) -> tuple[str, int]:
@@ -303,6 +305,7 @@ class FriRemote:
                 sock.close()
                 raise
             self._sock = sock
+            self._local_addr = sock.getsockname()[:2]  # bound once: the capture's endpoint of every datagram
             self._sched = set_realtime(self.config.realtime_priority, "FRI remote")
             if isinstance(self._capture_arg, CaptureWriter):
                 self.capture = self._capture_arg
@@ -326,6 +329,8 @@ class FriRemote:
                 restore_scheduling(self._sched)
                 self._sched = None
         finally:
+            if self.capture is not None:
+                self._flush_capture()
             cap, self.capture = self.capture, None
             if cap is not None:
                 cap.close()
@@ -379,8 +384,8 @@ class FriRemote:
                 continue
             t = time.perf_counter()
             self.counts["received"] += 1
-            if self.capture is not None:
-                self.capture.write(data, addr, self._local(), t)
+            if self.capture is not None:  # written after the answer left (_flush_capture): not on its way
+                self._received.append((data, addr, t))
             try:
                 msr = decode_measurement(data)
             except FriPacketError as exc:
@@ -404,8 +409,13 @@ class FriRemote:
             best = (msr, addr, t)
 
     def _local(self) -> tuple[str, int]:
-        host, port = self._sock.getsockname()
-        return host, port
+        return self._local_addr
+
+    def _flush_capture(self) -> None:
+        """Write the datagrams received since the last flush into the capture, with their receipt times."""
+        for data, addr, t in self._received:
+            self.capture.write(data, addr, self._local_addr, t)
+        self._received.clear()
 
     def exchange(self, policy: Policy, timeout: float) -> CycleRecord | None:
         """Receive the next new measurement (up to ``timeout`` [s]) and answer it with ``policy``'s decision.
@@ -415,6 +425,8 @@ class FriRemote:
         """
         got = self._receive(timeout)
         if got is None:
+            if self.capture is not None:
+                self._flush_capture()
             return None
         msr, addr, t_recv = got
         seq = int(msr["head"]["sendSeqCount"])
@@ -443,7 +455,8 @@ class FriRemote:
         self.last = msr
         self.counts["answered"] += 1
         if self.capture is not None:
-            self.capture.write(payload, self._local(), addr, t_send)
+            self._flush_capture()
+            self.capture.write(payload, self._local_addr, addr, t_send)
         intf, robot, st = msr["intf"], msr["robot"], msr["intf"]["stat"]
         measured = msr["data"]["msrJntPos"].astype(np.float64)
         commanded = np.asarray(command, dtype=np.float64)
