@@ -1,20 +1,30 @@
 """Which fingers close on a grasp: none resting on an upward-facing surface (the 45 deg rule against the
 face's tilt), none whose human partner did not touch the object (each joint held exactly when every tip it
-moves holds, the tips a joint moves found by finite differences of the forward kinematics)."""
+moves holds, the tips a joint moves found by finite differences of the forward kinematics); a finger off the
+object closes towards it (its tip's motion under its own joints, by finite differences, against the exact
+normal of a sphere beside it)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from electrograsp import robots
 from electrograsp.errors import InvalidInputError
 from electrograsp.kinematics import Kinematics
 from electrograsp.transfer import Encoding, closing_direction, grasp_closing, point_pairs, resting_tips
-from electrograsp.transfer.closing import CONTACT_POTENTIAL, RESTING_ANGLE_DEG
+from electrograsp.transfer.closing import (
+    AIM_GAP,
+    AIM_MARGIN,
+    AIM_RANGE,
+    AIM_REACH,
+    AIM_STEPS,
+    CONTACT_POTENTIAL,
+    RESTING_ANGLE_DEG,
+)
 
 #: Tilts this close to the rule's angle are left out: the face's normal is exact, the rule's edge is not the test.
 ANGLE_MARGIN_DEG = 2.0
@@ -24,6 +34,13 @@ BOX_EDGE = 0.1
 FD_STEP, FD_MOVED = 1e-4, 1e-9
 #: Potentials of a touching and of a curled-away human fingertip [V].
 TOUCHING_V, AWAY_V = 0.98, 0.6
+#: Radius [m] and subdivisions of the test sphere beside a fingertip: its faces' normals are within ~4 deg of
+#: the exact radial one ...
+SPHERE_R, SPHERE_SUBDIV = 0.01, 4
+#: ... and its mesh is within this of the exact sphere [m] (plus the closing's own margin, AIM_MARGIN).
+MESH_TOLERANCE = 0.0015
+#: A sphere within acos(this) of the tip's motion, or of its opposite, is clearly ahead or behind.
+CLEARLY = 0.9
 
 
 @pytest.fixture(scope="module")
@@ -148,3 +165,80 @@ def test_bad_input_is_refused_with_what_is_valid(metamorphic):
                      np.zeros((1, 3)), np.zeros((1, 1), bool))
     with pytest.raises(InvalidInputError, match="the encoding has no point"):
         grasp_closing(model, model.home, box, np.eye(4), human=empty, pairs=pairs, kinematics=kin)
+
+
+def _own_joints(model, kin, q, name):
+    """The joints that move the tip ``name`` and no other tip (by finite differences)."""
+    k = _tips(model).index(name)
+    own = []
+    for j in range(model.dof):
+        moved = _moved_tips(model, kin, q, j)
+        if moved[k] and moved.sum() == 1:
+            own.append(j)
+    return own
+
+
+def _tip_motion(model, kin, q, name, joints, direction):
+    """The tip's displacement per radian along ``direction`` restricted to ``joints`` (central differences)."""
+    d = np.zeros(model.dof)
+    d[joints] = direction[joints]
+    i = model.point_index(name)
+    return (kin.points(q + FD_STEP * d)[0][i] - kin.points(q - FD_STEP * d)[0][i]) / (2 * FD_STEP)
+
+
+def _nearest_to_ball(model, kin, q, name, joints, direction, centre):
+    """The least distance [m] of the tip to the exact sphere (centre, SPHERE_R) along q + s direction on
+    ``joints``, at the closing's AIM_STEPS steps s in (0, AIM_RANGE] [rad], within the joint limits."""
+    d = np.zeros(model.dof)
+    d[joints] = direction[joints]
+    s = np.linspace(0.0, AIM_RANGE, AIM_STEPS + 1)[1:, None]
+    pts = kin.points(np.clip(q + s * d, model.lower, model.upper))[:, model.point_index(name)]
+    return float((np.linalg.norm(pts - centre, axis=1) - SPHERE_R).min())
+
+
+@settings(max_examples=30, deadline=None)
+@given(which=st.sampled_from(("thumb_tip", "index_tip", "little_tip")),
+       direction=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).filter(lambda w: np.linalg.norm(w) > 0.1),
+       gap=st.floats(AIM_GAP + 0.001, AIM_REACH - 0.001), mid=st.booleans())
+def test_a_finger_off_the_object_closes_the_way_that_reaches_it(metamorphic, which, direction, gap, mid):
+    """A sphere ``gap`` beside a tip, in any direction, the hand open or half closed: the finger's own joints
+    close the other way exactly when that way brings the tip nearer the sphere (the exact sphere, not its mesh)
+    than the start and than the closing's own way, by AIM_MARGIN; and where the sphere lies clearly behind the
+    tip's motion, the finger turns."""
+    model, kin, _ = metamorphic
+    q = 0.5 * (model.lower + model.upper) if mid else model.home
+    w = np.asarray(direction) / np.linalg.norm(direction)
+    kinematic = closing_direction(model)
+    own = _own_joints(model, kin, q, which)
+    tip = kin.points(q)[0][model.point_index(which)]
+    centre = tip + (gap + SPHERE_R) * w
+    ahead = _nearest_to_ball(model, kin, q, which, own, kinematic, centre)
+    back = _nearest_to_ball(model, kin, q, which, own, -kinematic, centre)
+    margin = min(ahead, gap) - back - AIM_MARGIN  # > 0: the finger should turn
+    assume(abs(margin) > MESH_TOLERANCE)
+    ball = trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIV, radius=SPHERE_R)
+    ball.apply_translation(centre)
+    # "up" along w: the sphere's face under the tip points away from it, so this tip never rests
+    got = grasp_closing(model, q, ball, np.eye(4), up=w, kinematics=kin)
+    assert np.array_equal(got[own], -kinematic[own] if margin > 0 else kinematic[own])
+    v = _tip_motion(model, kin, q, which, own, kinematic)
+    if mid and v @ w < -CLEARLY * np.linalg.norm(v):  # clearly behind, and room to extend: it turns
+        assert np.array_equal(got[own], -kinematic[own])
+
+
+def test_a_tip_at_the_surface_keeps_its_closing(metamorphic):
+    """A sphere behind the thumb's motion: within AIM_GAP of the surface the tip touches, beyond AIM_REACH the
+    closing does not reach: there the finger closes as the kinematic closing; in between it turns (the hand half
+    closed, so that the thumb has room to extend)."""
+    model, kin, _ = metamorphic
+    q = 0.5 * (model.lower + model.upper)
+    kinematic = closing_direction(model)
+    own = _own_joints(model, kin, q, "thumb_tip")
+    v = _tip_motion(model, kin, q, "thumb_tip", own, kinematic)
+    behind = -v / np.linalg.norm(v)  # the sphere on the side the closing leaves
+    tip = kin.points(q)[0][model.point_index("thumb_tip")]
+    for gap, turned in ((0.5 * AIM_GAP, False), (2 * AIM_GAP, True), (AIM_REACH + 0.005, False)):
+        ball = trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIV, radius=SPHERE_R)
+        ball.apply_translation(tip + (gap + SPHERE_R) * behind)
+        got = grasp_closing(model, q, ball, np.eye(4), up=behind, kinematics=kin)
+        assert np.array_equal(got[own], -kinematic[own] if turned else kinematic[own]), gap

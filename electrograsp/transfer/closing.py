@@ -12,7 +12,12 @@ hold their planned posture instead:
   object down: onto the table while it stands, and into a swing or a slip once the lift takes the table
   away.
 
-Every other finger closes. The first rule reads the demonstration's electric coordinates (unchanged when the
+Every other finger closes, the way that brings its tip to the object: a finger whose tip is off the object
+(:data:`AIM_GAP` to :data:`AIM_REACH` from it) and which its own joints' closing would move away from it (a
+thumb wrapped past a thin neck, whose flexing swings its tip out behind the neck) closes the other way,
+extending onto the object; without it nothing opposes the fingers, and the grasp holds with one link or none.
+
+The first rule reads the demonstration's electric coordinates (unchanged when the
 grasp moves to another object), the second the robot's grasp posture and the object: both serve the
 electrostatic transfer and the baselines alike.
 """
@@ -34,7 +39,7 @@ from .encode import Encoding
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CONTACT_POTENTIAL", "RESTING_ANGLE_DEG", "grasp_closing", "resting_tips"]
+__all__ = ["AIM_GAP", "AIM_REACH", "CONTACT_POTENTIAL", "RESTING_ANGLE_DEG", "grasp_closing", "resting_tips"]
 
 #: A tip whose nearest surface faces up within this angle rests on top of the object [deg]: 45 deg is where
 #: the push along the inward normal has as much downward as sideways component.
@@ -48,6 +53,19 @@ CONTACT_POTENTIAL = 0.9
 NORMAL_FROM_OFFSET = 0.002
 #: A joint moves a tip when the tip's Jacobian column is longer than this [m/rad].
 MOVES_TIP = 1e-6
+#: A tip farther than this from the surface is off the object [m]: its closing must bring it there. Nearer, it is
+#: at a contact of the plan: the potential targets put the tips where the human's pads were, and their points lie
+#: up to 5 mm off the surface (the bundled sessions' touching pads: 0.1-5 mm); there a tip's motion runs along
+#: the surface as its finger wraps its links on, and says nothing about which way closes.
+AIM_GAP = 0.006
+#: ... and a tip farther than this [m] is out of the closing's reach: the nearest surface does not say where its
+#: closing goes (it wraps the finger round, or misses), so its closing stays as it is.
+AIM_REACH = 0.03
+#: How far each way [rad] and in how many steps the closing's path is followed to see which way the tip comes
+#: nearest the object (the verification commands 0.6 rad past the plan) ...
+AIM_RANGE, AIM_STEPS = 0.5, 10
+#: ... and by how much nearer [m] the other way must come for the finger to turn.
+AIM_MARGIN = 0.001
 
 
 def resting_tips(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh, object_from_base: np.ndarray,
@@ -57,6 +75,13 @@ def resting_tips(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh,
     ``object_mesh`` the object [m] in its frame, ``object_from_base (4, 4)`` the robot base in that frame,
     ``up (3,)`` the table's normal in the object frame (objects stand on their z = min, z up).
     """
+    up = _checked(model, q, up)
+    tips, outward, _ = _tip_normals(model, q, object_mesh, object_from_base, kinematics)
+    return _resting(tips, outward, up)
+
+
+def _checked(model: RobotModel, q: np.ndarray, up) -> np.ndarray:
+    """``up`` as a unit vector, after checking it and ``q``."""
     q = np.asarray(q, dtype=float)
     if q.shape != (model.dof,) or not np.isfinite(q).all():
         raise InvalidInputError(f"q must be {model.dof} finite joint values [rad] of {model.name}, got shape "
@@ -64,12 +89,24 @@ def resting_tips(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh,
     up = np.asarray(up, dtype=float)
     if up.shape != (3,) or not np.linalg.norm(up) > 0:
         raise InvalidInputError(f"up must be a non-zero 3-vector (object frame), got {up!r}")
-    up = up / np.linalg.norm(up)
-    tips = [p for p in model.points if p.role.endswith("_tip")]
+    return up / np.linalg.norm(up)
+
+
+def _resting(tips: list[str], outward: np.ndarray, up: np.ndarray) -> dict[str, bool]:
+    cos_limit = np.cos(np.radians(RESTING_ANGLE_DEG))
+    return {name: bool(o @ up > cos_limit) for name, o in zip(tips, outward, strict=True)}
+
+
+def _tip_normals(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh, object_from_base: np.ndarray,
+                 kinematics: Kinematics | None = None) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The fingertips' names and, per tip, the outward direction (object frame) of the surface nearest it (the
+    closest face's normal within NORMAL_FROM_OFFSET of it or inside, the tip's own offset beyond) and its signed
+    distance to the surface [m] (negative inside)."""
+    tips = [p.name for p in model.points if p.role.endswith("_tip")]
     if not tips:
-        return {}
+        return [], np.zeros((0, 3)), np.zeros(0)
     kin = kinematics if kinematics is not None else Kinematics(model)
-    pts = kin.points(q)[0][[model.point_index(p.name) for p in tips]]
+    pts = kin.points(np.asarray(q, dtype=float))[0][[model.point_index(n) for n in tips]]
     base = np.asarray(object_from_base, dtype=float)
     pts = pts @ base[:3, :3].T + base[:3, 3]
     # brute force over the triangles: a handful of tips (trimesh's tree search would need rtree)
@@ -79,8 +116,18 @@ def resting_tips(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh,
     inside = np.einsum("ij,ij->i", off, outward) < 0.0
     far = (dist > NORMAL_FROM_OFFSET) & ~inside
     outward[far] = off[far] / dist[far, None]
-    cos_limit = np.cos(np.radians(RESTING_ANGLE_DEG))
-    return {p.name: bool(o @ up > cos_limit) for p, o in zip(tips, outward, strict=True)}
+    return tips, outward, np.where(inside, -dist, dist)
+
+
+def _nearest_along(model: RobotModel, kin: Kinematics, q: np.ndarray, step: np.ndarray,
+                   object_mesh: trimesh.Trimesh, object_from_base: np.ndarray, point: int) -> float:
+    """The least distance [m] of interaction point ``point`` to the object along q + s ``step``, s in (0,
+    AIM_RANGE] [rad] (within the joint limits)."""
+    s = np.linspace(0.0, AIM_RANGE, AIM_STEPS + 1)[1:, None]
+    qs = np.clip(q + s * step, model.lower, model.upper)
+    base = np.asarray(object_from_base, dtype=float)
+    pts = kin.points(qs)[:, point] @ base[:3, :3].T + base[:3, 3]
+    return float(trimesh.proximity.closest_point_naive(object_mesh, pts)[1].min())
 
 
 def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh, object_from_base: np.ndarray,
@@ -92,11 +139,16 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
     the demonstration's encoding ``human`` and the point correspondence ``pairs``, whose human partner's tip
     ends below :data:`CONTACT_POTENTIAL`. A joint that also moves a closing tip (a palm joint) still closes;
     robot tips without a partner in ``pairs`` are judged by the first rule alone. Where the rules would hold
-    every finger, all close (a grasp that closes nothing cannot hold), with a warning."""
+    every finger, all close (a grasp that closes nothing cannot hold), with a warning. A closing finger whose
+    tip is :data:`AIM_GAP` to :data:`AIM_REACH` off the object and whose own joints (the ones that move no other tip)
+    would move it away from the object (against the inward direction of its nearest surface) has those joints
+    reversed (-1 for +1)."""
     kin = kinematics if kinematics is not None else Kinematics(model)
+    up = _checked(model, q, up)
+    q = np.asarray(q, dtype=float)
     direction = closing_direction(model)
-    resting = resting_tips(model, q, object_mesh, object_from_base, up=up, kinematics=kin)
-    holds = dict(resting)
+    tips, outward, gap = _tip_normals(model, q, object_mesh, object_from_base, kin)
+    holds = _resting(tips, outward, up)
     if human is not None:
         for p in pairs:
             if p.kind != "tip" or p.robot not in holds:
@@ -106,11 +158,11 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
                                         f"(it has {list(human.point_names)})")
             if human.uvp[-1, human.point_names.index(p.human), 2] < CONTACT_POTENTIAL:
                 holds[p.robot] = True
-    if not any(holds.values()):
-        return direction
     names = list(holds)
+    if not names:
+        return direction
     idx = [model.point_index(n) for n in names]
-    _, jac = kin.attached(np.asarray(q, dtype=float), kin.point_links[idx], kin.point_offsets[idx])
+    _, jac = kin.attached(q, kin.point_links[idx], kin.point_offsets[idx])
     moved = np.linalg.norm(jac[0], axis=1) > MOVES_TIP  # (tips, n): which tips each joint moves
     hold = np.array([holds[n] for n in names])
     out = direction.copy()
@@ -121,5 +173,17 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
     if not out.any():  # a grasp that closes nothing cannot hold: then every finger closes, as without the rules
         log.warning("grasp_closing %s: every finger would hold (%s); closing them all", model.name, held)
         return direction
-    log.debug("grasp_closing %s: tips holding %s", model.name, held)
+    turned = []
+    for k, name in enumerate(names):
+        own = [j for j in np.flatnonzero(out) if moved[k, j] and moved[:, j].sum() == 1]
+        if hold[k] or not own or not AIM_GAP < gap[k] < AIM_REACH:
+            continue
+        step = np.zeros(model.dof)
+        step[own] = out[own]
+        ahead = _nearest_along(model, kin, q, step, object_mesh, object_from_base, idx[k])
+        back = _nearest_along(model, kin, q, -step, object_mesh, object_from_base, idx[k])
+        if back + AIM_MARGIN < min(ahead, gap[k]):  # the closing leaves the object; the other way reaches it
+            out[own] = -out[own]
+            turned.append(name)
+    log.debug("grasp_closing %s: tips holding %s, closing the other way %s", model.name, held, turned)
     return out
