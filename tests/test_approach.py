@@ -12,7 +12,7 @@ import trimesh
 from electrograsp import robots
 from electrograsp.errors import InvalidInputError
 from electrograsp.kinematics import Kinematics, obstacle_from_mesh
-from electrograsp.kinematics.collision import CollisionModel
+from electrograsp.kinematics.collision import CollisionModel, obstacle_box
 from electrograsp.objects import named
 from electrograsp.transfer import Encoding, closing_direction, standing_frame
 from electrograsp.transfer._ik import track
@@ -320,10 +320,9 @@ def test_an_obstacle_behind_the_hand_shortens_the_pre_grasp_instead_of_hitting_i
     cm = CollisionModel(model, kin)
     slab = 0.02
 
-    def ceiling_at(z):
-        box = trimesh.creation.box(extents=[2.0, 2.0, slab], transform=trimesh.transformations.translation_matrix(
+    def ceiling_at(z):  # an exact fcl box (a mesh's broad phase took 4 s to build, 30 times over in the bisection)
+        return obstacle_box([2.0, 2.0, slab], inv @ trimesh.transformations.translation_matrix(
             [0.0, 0.0, z + slab / 2]))  # its underside at z
-        return obstacle_from_mesh(box, inv)
 
     lo, hi = table_z, table_z + 2.0  # bisection for the height at which the grasp clears it by CEILING_GAP
     for _ in range(30):
