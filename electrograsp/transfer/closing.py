@@ -15,7 +15,8 @@ hold their planned posture instead:
 Every other finger closes, the way that brings its tip to the object: a finger whose tip is off the object
 (:data:`AIM_GAP` to :data:`AIM_REACH` from it) and which its own joints' closing would move away from it (a
 thumb wrapped past a thin neck, whose flexing swings its tip out behind the neck) closes the other way,
-extending onto the object; without it nothing opposes the fingers, and the grasp holds with one link or none.
+extending onto the object, where that way comes nearer it; without it nothing opposes the fingers, and the
+grasp holds with one link or none.
 
 The first rule reads the demonstration's electric coordinates (unchanged when the
 grasp moves to another object), the second the robot's grasp posture and the object: both serve the
@@ -140,9 +141,9 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
     ends below :data:`CONTACT_POTENTIAL`. A joint that also moves a closing tip (a palm joint) still closes;
     robot tips without a partner in ``pairs`` are judged by the first rule alone. Where the rules would hold
     every finger, all close (a grasp that closes nothing cannot hold), with a warning. A closing finger whose
-    tip is :data:`AIM_GAP` to :data:`AIM_REACH` off the object and whose own joints (the ones that move no other tip)
-    would move it away from the object (against the inward direction of its nearest surface) has those joints
-    reversed (-1 for +1)."""
+    tip is :data:`AIM_GAP` to :data:`AIM_REACH` off the object has its own joints (the ones that move no other
+    tip) reversed (-1 for +1) where, followed :data:`AIM_RANGE` each way, the other way brings the tip nearer
+    the object than its start and than the closing's own way, by :data:`AIM_MARGIN`."""
     kin = kinematics if kinematics is not None else Kinematics(model)
     up = _checked(model, q, up)
     q = np.asarray(q, dtype=float)

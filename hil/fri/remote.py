@@ -408,9 +408,6 @@ class FriRemote:
                 self.counts["superseded"] += 1
             best = (msr, addr, t)
 
-    def _local(self) -> tuple[str, int]:
-        return self._local_addr
-
     def _flush_capture(self) -> None:
         """Write the datagrams received since the last flush into the capture, with their receipt times."""
         for data, addr, t in self._received:
