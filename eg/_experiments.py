@@ -382,11 +382,9 @@ def _worker(args):
     out, quick, cache, exp, method, seed, render = args
     root = logging.getLogger()
     collect = _TrialLog()
-    # In a spawned worker the root logger has no handler of its own: Python's last resort would print to stderr.
-    quiet = not root.handlers
+    # A spawned worker's root logger has no handler of its own, and Python's last resort would print to stderr:
+    # with this one on the chain, the last resort is not used.
     root.addHandler(collect)
-    if quiet:
-        root.addHandler(logging.NullHandler())
     try:
         if "_CTX" not in globals() or _CTX.out != out:
             _CTX = Context(out=out, quick=quick, cache=cache)
@@ -399,9 +397,7 @@ def _worker(args):
                    "final_uv_error_rad": [], "planning_s": float("nan"), "verify_s": float("nan"), "planner": {},
                    "verify": {}}
     finally:
-        for h in root.handlers[:]:
-            if h is collect or (quiet and isinstance(h, logging.NullHandler)):
-                root.removeHandler(h)
+        root.removeHandler(collect)
     rec["warnings"] = collect.messages
     return rec
 
