@@ -14,6 +14,8 @@ import cv2
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from electrograsp import robots
 from electrograsp.errors import ConfigError, InvalidInputError
@@ -21,12 +23,14 @@ from electrograsp.grasp import epsilon
 from electrograsp.kinematics import Kinematics
 from electrograsp.objects import spray_bottle
 from electrograsp.sim import (
+    Contact,
     Obstacle,
     VerifyParams,
     _scene,
     bullet_client,
     capture_native_output,
     closing_directions,
+    grip_mode,
     hand_joint_indices,
     net_force,
     verify_grasp,
@@ -138,6 +142,31 @@ def test_contact_forces_balance_the_weight(good):
     assert np.linalg.norm(closed - weight) < EQUILIBRIUM_TOL * weight[2]
     assert set(good.closed_links) == {c.link for c in good.closed_contacts}
     assert good.diagnosis == ""  # a grasp that held needs no explaining
+
+
+def test_a_grip_that_wedges_nothing_holds_stiffly_and_either_grip_holds(sdh, good):
+    """The centric grasp's closed contacts press the cylinder's side (horizontal normals): nothing wedges it, so the
+    grip holds stiffly; with grip_squeeze None the same grasp keeps chasing and holds too."""
+    assert all(abs(c.normal[2]) < FAST.wedge_slope for c in good.closed_contacts)
+    assert good.grip == "stiff"
+    chase = _run_sdh(sdh, _sdh_closed(sdh), params=dataclasses.replace(FAST, grip_squeeze=None))
+    assert chase.grip == "chase" and chase.success, chase.reason
+    assert chase.closed_links == good.closed_links  # the grip mode acts after the closing, not on it
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.floats(-89.0, 89.0), st.floats(0.0, 1.0))
+def test_the_grip_chases_exactly_when_a_contact_pushes_the_object_down_steeply(below_deg, slope):
+    """A contact's normal points into the object (world z up): pushing at ``below_deg`` below horizontal, its z is
+    -sin(below_deg); the grip chases iff that push is steeper than wedge_slope, whatever the other contacts do."""
+    params = dataclasses.replace(FAST, wedge_slope=slope)
+    a = np.radians(below_deg)
+    press = Contact("finger", np.zeros(3), np.array([np.cos(a), 0.0, -np.sin(a)]), 5.0, 0.0, np.zeros(3))
+    side = Contact("thumb", np.zeros(3), np.array([-1.0, 0.0, 0.0]), 5.0, 0.0, np.zeros(3))
+    expected = "chase" if np.sin(a) > slope else "stiff"
+    assert grip_mode([side, press], params) == expected
+    assert grip_mode([side], params) == "stiff"
+    assert grip_mode([side, press], dataclasses.replace(params, grip_squeeze=None)) == "chase"
 
 
 def test_too_little_friction_slips(sdh, good):
@@ -383,6 +412,11 @@ def test_params_are_validated_and_round_trip():
     with pytest.raises(ConfigError, match="unknown"):
         VerifyParams.from_dict({"object_mas": 1.0})
     assert VerifyParams.from_dict(json.loads(json.dumps(FAST.to_dict()))) == FAST
+    for bad in ({"grip_squeeze": -0.1}, {"grip_squeeze": float("nan")}, {"wedge_slope": 1.5}):
+        with pytest.raises(ConfigError, match=next(iter(bad))):
+            VerifyParams(**bad)
+    loose = dataclasses.replace(FAST, grip_squeeze=None)
+    assert VerifyParams.from_dict(json.loads(json.dumps(loose.to_dict()))) == loose
 
 
 # ------------------------------------------------------------------------------------------ scene

@@ -10,6 +10,7 @@ from .verify import (
     VerifyParams,
     VerifyResult,
     closing_directions,
+    grip_mode,
     hand_joint_indices,
     verify_grasp,
 )
@@ -26,6 +27,7 @@ __all__ = [
     "capture_native_output",
     "closing_directions",
     "gear_ratio",
+    "grip_mode",
     "hand_joint_indices",
     "load_robot",
     "net_force",

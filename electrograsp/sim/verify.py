@@ -35,13 +35,17 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    (within the joint limits) at ``close_velocity_scale`` times their rated velocity, the torque limited
    to ``close_force_scale`` times their effort, until they stall (every closing joint slower than ``stall_velocity`` for
    ``stall_s``) or reach the target, at most ``close_s``. The arm and the other hand joints hold the
-   plan's final posture. The object's pose relative to the palm (the grasp-centre link) is recorded.
+   plan's final posture. The object's pose relative to the palm (the grasp-centre link) is recorded. Then the
+   grip (:func:`grip_mode`, from the contacts as tactile sensors read them): where some contact pushes the
+   object down more steeply than ``wedge_slope`` (it is wedged against the table) the closing joints keep
+   chasing, their target and force limit unchanged; otherwise they hold where they stalled, squeezing
+   ``grip_squeeze`` further (a stiff grip: the object cannot drag force-limited fingers after it as it settles).
 5. **Lift, hold, shake.** The grasp centre rises ``lift_height`` along world z on a minimum-jerk
    profile whose mean speed is ``lift_speed``, stays ``hold_s``, moves ``z = A (cos(2 pi f t) - 1)``
    (``shake_amplitude``, ``shake_frequency``) for ``shake_s``, and rests ``final_s``. With an arm,
    the arm joints follow a resolved-rate IK (damped least squares on :class:`Kinematics` Jacobians of
    three points on the palm, so the palm translates without turning), precomputed from the plan's
-   final configuration; a bare hand's base constraint moves instead. The closing joints keep their
+   final configuration; a bare hand's base constraint moves instead. The closing joints keep their grip's
    targets and force limit.
 6. **Judge.** Success iff the object's centre of mass moved less than ``max_displacement`` and turned
    less than ``max_rotation_deg`` relative to the palm from the end of closing to the end, at least
@@ -113,6 +117,7 @@ __all__ = [
     "VerifyParams",
     "VerifyResult",
     "closing_directions",
+    "grip_mode",
     "hand_joint_indices",
     "verify_grasp",
 ]
@@ -175,6 +180,14 @@ class VerifyParams:
     close_force_scale: float = 0.5  # closing torque limit as a fraction of each joint's URDF effort
     close_velocity_scale: float = 1.0  # closing speed as a fraction of each joint's rated velocity
     close_s: float = 1.5  # [s] longest closing phase
+    grip_squeeze: float | None = 0.05  # [rad] a grip that does not wedge the object (below) holds stiffly: the closing
+    #   joints are commanded to where they stalled plus this much further, so the object cannot drag the fingers
+    #   after it once the table no longer carries it (a position-controlled hand's grip). None: every grip keeps
+    #   chasing (the closing's target and force limit stay through lift and shake)
+    wedge_slope: float = 0.3  # a closed contact whose force on the object points down by more than this (its unit
+    #   normal's z below -wedge_slope, 17 deg below horizontal) wedges the object against the table: that grip keeps
+    #   chasing, its fingers following the object into the wedge as the lift takes the table away. On the bundled
+    #   experiments 0.2-0.35 choose alike (the SDH's finger on the bottle's shoulder: 0.39-0.52; the can: <= 0.24)
     stall_velocity: float = 0.02  # [rad/s] a closing joint slower than this has stalled
     stall_s: float = 0.1  # [s] every closing joint stalled this long ends the closing phase
     lift_height: float = 0.15  # [m] rise of the grasp centre
@@ -216,6 +229,12 @@ class VerifyParams:
             if not isinstance(v, int | float) or not math.isfinite(v) or v < 0 or (v == 0 and name in positive):
                 need = "a positive" if name in positive else "a non-negative"
                 raise ConfigError(f"VerifyParams.{name} must be {need} finite number, got {v!r}")
+        if self.grip_squeeze is not None and not (math.isfinite(self.grip_squeeze) and self.grip_squeeze >= 0):
+            raise ConfigError(f"VerifyParams.grip_squeeze must be None or a finite angle >= 0 [rad], got "
+                              f"{self.grip_squeeze!r}")
+        if not 0 <= self.wedge_slope <= 1:
+            raise ConfigError(f"VerifyParams.wedge_slope must be in [0, 1] (a unit normal's -z), got "
+                              f"{self.wedge_slope!r}")
         if not 0 < self.close_force_scale <= 10:
             raise ConfigError(f"VerifyParams.close_force_scale must be in (0, 10], got {self.close_force_scale!r}")
         if not math.isfinite(self.gravity):
@@ -296,6 +315,8 @@ class VerifyResult:
     closing_time: float  # [s] length of the closing phase
     closing_stalled: bool  # the closing ended by a stall (the object blocks the fingers)
     closed_links: tuple[str, ...]  # robot links touching the object when the closing ended (before the lift)
+    grip: str  # how the closed hand held through lift and shake: "stiff" (grip_squeeze), "chase" (a wedging contact,
+    #   or grip_squeeze None), "" (not reached)
     lift_ik_error: float  # [m] largest residual of the lift IK (0 for a bare hand)
     object_collision: str  # collision shape of the object: "hull" or "vhacd"
     steps: int  # simulation steps
@@ -744,7 +765,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
             mu=min(p.object_friction * p.finger_friction, 10.0), on_table=True, object_lift=nan, collision=collision,
             tracking_error_max=err_max, tracking_error_rms=math.sqrt(err_sq / (n_app * n)),
             tracking_error_final=err_final, tracking_error_joint=model.actuated[err_joint], closing_joints=(),
-            closing_time=0.0, closing_stalled=False, closed_links=(), lift_ik_error=nan,
+            closing_time=0.0, closing_stalled=False, closed_links=(), grip="", lift_ik_error=nan,
             object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0)
 
     # 4. close
@@ -777,6 +798,11 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     rel_close = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
     closed_contacts = tuple(contacts_between(c, sim.robot.body, sim.obj, sim.link_names, min_force=CONTACT_MIN_FORCE))
     closed_links = tuple(sorted({ct.link for ct in closed_contacts}))
+    grip = grip_mode(closed_contacts, p)
+    if grip == "stiff" and closing.size:
+        q, _ = sim.joint_q()
+        held = np.clip(q[closing] + p.grip_squeeze * direction[closing], model.lower[closing], model.upper[closing])
+        sim.command(closing, held, zeros[closing], force[closing], p.close_velocity_scale * model.velocity[closing])
     closed_table_force = net_force(contacts_between(c, sim.table, sim.obj))
 
     # 5. lift, hold, shake
@@ -874,10 +900,28 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         object_lift=float(obj_end[2, 3] - obj_start[2, 3]), collision=collision, tracking_error_max=err_max,
         tracking_error_rms=math.sqrt(err_sq / (n_app * n)), tracking_error_final=err_final,
         tracking_error_joint=model.actuated[err_joint], closing_joints=tuple(model.actuated[i] for i in closing),
-        closing_time=closing_time, closing_stalled=stalled, closed_links=closed_links, lift_ik_error=ik_err,
+        closing_time=closing_time, closing_stalled=stalled, closed_links=closed_links, grip=grip,
+        lift_ik_error=ik_err,
         object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0,
         closed_contacts=closed_contacts, closed_table_force=closed_table_force, diagnosis=diagnosis,
         motion_by_phase=motion)
+
+
+def grip_mode(closed: Sequence[Contact], params: VerifyParams) -> str:
+    """How a closed hand holds the object through lift and shake, from its contacts when the closing ended
+    (``closed``, normals into the object, as a hand's tactile sensors read them): "chase" (the closing's target and
+    force limit stay, the fingers follow the object) if ``params.grip_squeeze`` is None or some contact pushes the
+    object down more steeply than ``params.wedge_slope``; else "stiff" (the fingers hold where they stalled, squeezing
+    ``grip_squeeze`` further).
+
+    Why two: a grip that wedges the object against the table (a finger on a bottle's shoulder) must keep pushing
+    as the lift takes the table's support away, or the object slides out beneath the held fingers; a grip that
+    does not is steadier held still (force-limited fingers that chase let the object drag them as it settles)."""
+    if params.grip_squeeze is None:
+        return "chase"
+    if any(ct.normal[2] < -params.wedge_slope for ct in closed):
+        return "chase"
+    return "stiff"
 
 
 def _phase_of_motion(motion: dict[str, dict[str, float]], p: VerifyParams) -> str:
