@@ -187,7 +187,8 @@ class VerifyParams:
     wedge_slope: float = 0.3  # a closed contact whose force on the object points down by more than this (its unit
     #   normal's z below -wedge_slope, 17 deg below horizontal) wedges the object against the table: that grip keeps
     #   chasing, its fingers following the object into the wedge as the lift takes the table away. On the bundled
-    #   experiments 0.2-0.35 choose alike (the SDH's finger on the bottle's shoulder: 0.39-0.52; the can: <= 0.24)
+    #   experiments 0.3 and 0.35 choose alike, 0.2 and 0.4 lose a trial each (the SDH's finger on the bottle's
+    #   shoulder: 0.39-0.52; the can's contacts: <= 0.24)
     stall_velocity: float = 0.02  # [rad/s] a closing joint slower than this has stalled
     stall_s: float = 0.1  # [s] every closing joint stalled this long ends the closing phase
     lift_height: float = 0.15  # [m] rise of the grasp centre
