@@ -59,9 +59,12 @@ PROFILES: dict[str, TransferProfile] = {
     "precision": TransferProfile(
         name="precision", uv_final_only=True, force_closure=1e2,
         description="(u, v) targets only at the last step (a precision grasp), plus force closure"),
+    # The force-closure task and the stronger collision hinge pull the fingertips off the demonstrated (u, v):
+    # twice the paper's uv weight holds them near it (SDH around the obstacle, perturbed poses 0-19: median
+    # (u, v) error 0.117 -> 0.080 rad, 13 -> 15 grasps held; 150 starts to cost grasps again, 7 of poses 0-9).
     "stable": TransferProfile(
-        name="stable", force_closure=1e2, collision=1e-1, safe_distance=0.03,
-        description="force closure at the last step and stronger collision avoidance (around obstacles)"),
+        name="stable", force_closure=1e2, collision=1e-1, safe_distance=0.03, uv=60.0,
+        description="force closure at the last step, stronger collision avoidance and (u, v) (around obstacles)"),
     "two_finger": TransferProfile(
         name="two_finger", coverage_parts={"thumb": 1.0, "finger1": 1.0, "index": 1.0, "finger2": 0.0, "middle": 0.0,
                                            "ring": 0.0, "little": 0.0, "palm": 0.0},
