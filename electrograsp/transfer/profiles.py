@@ -64,7 +64,8 @@ PROFILES: dict[str, TransferProfile] = {
     # (u, v) error 0.117 -> 0.080 rad, 13 -> 15 grasps held; 150 starts to cost grasps again, 7 of poses 0-9).
     "stable": TransferProfile(
         name="stable", force_closure=1e2, collision=1e-1, safe_distance=0.03, uv=60.0,
-        description="force closure at the last step, stronger collision avoidance and (u, v) (around obstacles)"),
+        description="around obstacles: force closure at the last step, stronger collision avoidance, twice the "
+                    "(u, v) weight"),
     "two_finger": TransferProfile(
         name="two_finger", coverage_parts={"thumb": 1.0, "finger1": 1.0, "index": 1.0, "finger2": 0.0, "middle": 0.0,
                                            "ring": 0.0, "little": 0.0, "palm": 0.0},
