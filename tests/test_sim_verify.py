@@ -33,6 +33,7 @@ from electrograsp.sim import (
     grip_mode,
     hand_joint_indices,
     net_force,
+    verify,
     verify_grasp,
 )
 
@@ -318,6 +319,47 @@ def test_the_arm_grasps_and_lifts(lwr4_sdh, arm_plan):
     assert res.lift_ik_error < 1e-4
     assert res.tracking_error_final < HOLD_TOL
     assert not res.collision.collided and res.collision.min_distance > 0  # above the table all the way
+
+
+#: An LWR4 posture folded at the elbow (A4 at its -120 deg limit), from a Metamorphic grasp of the spray bottle
+#: whose lift the clipped least squares left 25 mm short.
+FOLDED_ARM = (0.89, 1.02, -0.42, -2.094, -1.6, 1.44, 2.68)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(0, 3))
+def test_a_joint_at_its_limit_hands_its_share_of_the_step_to_the_others(seed, n_blocked):
+    # 3 task rows, 7 joints: with up to 3 of them pinned at a limit the others still span the task, so the step
+    # must reach it exactly (up to the damping) without moving a pinned joint outwards.
+    rng = np.random.default_rng(seed)
+    jac, err = rng.normal(size=(3, 7)), rng.normal(scale=0.01, size=3)
+    lower, upper = np.full(7, -10.0), np.full(7, 10.0)
+    q = rng.uniform(-1.0, 1.0, 7)
+    pinned = rng.choice(7, n_blocked, replace=False)
+    at_upper = rng.random(n_blocked) < 0.5
+    upper[pinned[at_upper]] = q[pinned[at_upper]]
+    lower[pinned[~at_upper]] = q[pinned[~at_upper]]
+    out = verify._limited_step(jac, err, q, lower, upper, 1e-12)
+    assert np.all(out >= lower) and np.all(out <= upper)
+    np.testing.assert_allclose(jac @ (out - q), err, atol=1e-8)
+    # and without a pinned joint it is the plain damped least-squares step
+    free = verify._limited_step(jac, err, q, np.full(7, -10.0), np.full(7, 10.0), 1e-12)
+    np.testing.assert_allclose(free - q, np.linalg.lstsq(jac, err, rcond=None)[0], atol=1e-8)
+
+
+def test_a_folded_arm_lifts_the_palm_straight_up(lwr4_sdh):
+    q0 = lwr4_sdh.home.copy()
+    q0[:7] = FOLDED_ARM
+    arm, rise = np.arange(7), np.linspace(0.0, 0.15, 300)
+    offset = np.asarray(lwr4_sdh.config["grasp_center"]["offset"], float)
+    path, worst = verify._lift_path(lwr4_sdh, arm, q0, np.eye(4), "sdh_mount", offset, rise)
+    assert worst < verify.LIFT_IK_TOL
+    assert np.all(path >= lwr4_sdh.lower - 1e-12) and np.all(path <= lwr4_sdh.upper + 1e-12)
+    kin = Kinematics(lwr4_sdh)
+    li = np.array([lwr4_sdh.link_index("sdh_mount")])
+    start = kin.attached(q0, li, offset[None], jacobian=False)[0][0, 0]
+    end = kin.attached(path[-1], li, offset[None], jacobian=False)[0][0, 0]
+    np.testing.assert_allclose(end - start, [0.0, 0.0, 0.15], atol=worst + 1e-9)
 
 
 def test_a_plan_through_an_obstacle_is_reported(lwr4_sdh, arm_plan):

@@ -568,7 +568,8 @@ def _build(sim: _Sim, mesh, world_from_object, base_pose, q0, obstacles, cache_d
 def _lift_path(model: RobotModel, arm: np.ndarray, q_start: np.ndarray, base_pose: np.ndarray, link: str,
                offset: np.ndarray, rise: np.ndarray) -> tuple[np.ndarray, float]:
     """Arm joint targets (K, n) that translate the grasp-centre link by ``rise (K,)`` along world z, and the
-    largest residual [m] (resolved-rate IK, damped least squares on three points of the link)."""
+    largest residual [m] (resolved-rate IK, damped least squares on three points of the link; a joint at a limit
+    that the step would push beyond leaves the step, so the others take over its share: :func:`_limited_step`)."""
     from ..kinematics.fk import Kinematics
 
     kin = Kinematics(model)
@@ -588,12 +589,33 @@ def _lift_path(model: RobotModel, arm: np.ndarray, q_start: np.ndarray, base_pos
             pos, jac = kin.attached(q, links, offs)
             err = (target - pos[0]).reshape(-1)
             ja = jac[0].reshape(-1, model.dof)[:, arm]
-            dq = ja.T @ np.linalg.solve(ja @ ja.T + lam2 * np.eye(len(err)), err)
-            q[arm] = np.clip(q[arm] + dq, model.lower[arm], model.upper[arm])
+            q[arm] = _limited_step(ja, err, q[arm], model.lower[arm], model.upper[arm], lam2)
         pos, _ = kin.attached(q, links, offs, jacobian=False)
         worst = max(worst, float(np.abs(target - pos[0]).max()))
         out[k] = q
     return out, worst
+
+
+def _limited_step(jac: np.ndarray, err: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                  damping2: float) -> np.ndarray:
+    """``q (m,)`` after one damped least-squares step towards ``err (e,)`` through ``jac (e, m)`` within
+    [``lower``, ``upper``]: a joint at a limit that the step would push further out is taken out of the step and
+    the step solved again without it (the LWR4's elbow at -120 deg under a folded lift: clipped instead, its share
+    of every step would be lost and the lift fall centimetres short)."""
+    free = np.ones(len(q), dtype=bool)
+    eye = np.eye(len(err))
+    dq = np.zeros(len(q))
+    for _ in range(len(q)):  # each pass frees the step of one or more blocked joints, or ends
+        dq[:] = 0.0
+        j = jac[:, free]
+        dq[free] = j.T @ np.linalg.solve(j @ j.T + damping2 * eye, err)
+        blocked = free & (((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0)))
+        if not blocked.any():
+            break
+        free &= ~blocked
+        if not free.any():
+            return q.copy()
+    return np.clip(q + dq, lower, upper)
 
 
 def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh.Trimesh, world_from_object,
