@@ -44,9 +44,9 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    profile whose mean speed is ``lift_speed``, stays ``hold_s``, moves ``z = A (cos(2 pi f t) - 1)``
    (``shake_amplitude``, ``shake_frequency``) for ``shake_s``, and rests ``final_s``. With an arm,
    the arm joints follow a resolved-rate IK (damped least squares on :class:`Kinematics` Jacobians of
-   three points on the palm, so the palm translates without turning), precomputed from the plan's
-   final configuration; a bare hand's base constraint moves instead. The closing joints keep their grip's
-   targets and force limit.
+   three points on the palm, so the palm translates without turning; a joint at its limit leaves the step to
+   the others), precomputed from the plan's final configuration; a bare hand's base constraint moves instead.
+   The closing joints keep their grip's targets and force limit.
 6. **Judge.** Success iff the object's centre of mass moved less than ``max_displacement`` and turned
    less than ``max_rotation_deg`` relative to the palm from the end of closing to the end, at least
    ``min_contact_links`` distinct robot links still touch it (a grasp that holds a body against
