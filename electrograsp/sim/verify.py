@@ -604,9 +604,8 @@ def _limited_step(jac: np.ndarray, err: np.ndarray, q: np.ndarray, lower: np.nda
     of every step would be lost and the lift fall centimetres short)."""
     free = np.ones(len(q), dtype=bool)
     eye = np.eye(len(err))
-    dq = np.zeros(len(q))
     for _ in range(len(q)):  # each pass frees the step of one or more blocked joints, or ends
-        dq[:] = 0.0
+        dq = np.zeros(len(q))
         j = jac[:, free]
         dq[free] = j.T @ np.linalg.solve(j @ j.T + damping2 * eye, err)
         blocked = free & (((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0)))
@@ -940,9 +939,7 @@ def grip_mode(closed: Sequence[Contact], params: VerifyParams) -> str:
     Why two: a grip that wedges the object against the table (a finger on a bottle's shoulder) must keep pushing
     as the lift takes the table's support away, or the object slides out beneath the held fingers; a grip that
     does not is steadier held still (force-limited fingers that chase let the object drag them as it settles)."""
-    if params.grip_squeeze is None:
-        return "chase"
-    if any(ct.normal[2] < -params.wedge_slope for ct in closed):
+    if params.grip_squeeze is None or any(ct.normal[2] < -params.wedge_slope for ct in closed):
         return "chase"
     return "stiff"
 
