@@ -6,12 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from electrograsp import robots
 from electrograsp.errors import ConfigError, InvalidInputError
-from electrograsp.kinematics import CollisionModel, Kinematics, obstacle_box, obstacle_from_mesh, parse_urdf
+from electrograsp.kinematics import CollisionModel, Kinematics, load_model, obstacle_box, obstacle_from_mesh, parse_urdf
 
 #: The mesh penetration estimate's agreement with an exact box's depth [m]: the broad phase's grid (5 mm) and
 #: cover; it errs deep (a primitive's reach towards the nearest surface point overstates it at edges), at most
@@ -332,3 +333,17 @@ def test_compiled_link_poses_equal_the_numpy_composition(name):
     rng = np.random.default_rng(7)
     q = rng.uniform(model.lower, model.upper, (9, model.dof))
     assert np.allclose(kin.link_poses(q), kin._link_poses_numpy(q), atol=1e-12)
+
+
+@pytest.mark.parametrize("value", [0.0, -0.2, 1.5, "half", True])
+def test_a_grip_torque_scale_outside_0_1_is_refused(value):
+    folder = robots.robots_dir() / "shadow_hand"
+    config = {**yaml.safe_load((folder / "robot.yaml").read_text()), "grip_torque_scale": value}
+    with pytest.raises(ConfigError, match="grip_torque_scale must be a number in"):
+        load_model(folder, config=config)
+
+
+def test_an_arm_with_a_hand_grips_with_the_hands_torque():
+    # robot.yaml's grip belongs to the hand: the composition takes it from there; a hand without one has none
+    assert robots.load("lwr4_shadow").grip_torque_scale == robots.load("shadow_hand").grip_torque_scale is not None
+    assert robots.load("lwr4_sdh").grip_torque_scale is None and robots.load("kuka_lwr4").grip_torque_scale is None

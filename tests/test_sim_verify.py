@@ -7,6 +7,7 @@ pi/3), and the LWR4 + SDH reaching the same cylinder through IK. Simulated durat
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 
@@ -51,6 +52,9 @@ FAST = VerifyParams(settle_s=0.1, lift_height=0.1, lift_speed=0.2, hold_s=0.25, 
 EQUILIBRIUM_TOL = 0.01
 #: Tolerance on the object's rise against the commanded lift [m].
 LIFT_TOL = 0.01
+#: Contact forces of a stalled closing follow its torque to this (absolute, of their ratio): the contacts shift and
+#: friction takes part of the torque as the squeeze changes (half the SDH's torque: 0.42 of the force, a quarter: 0.21).
+SQUEEZE_TOL = 0.15
 #: A plan holding the robot still must be tracked to this [rad].
 HOLD_TOL = 0.05
 #: A mount pointing down: its +z along world -z.
@@ -153,6 +157,22 @@ def test_a_grip_that_wedges_nothing_holds_stiffly_and_either_grip_holds(sdh, goo
     chase = _run_sdh(sdh, _sdh_closed(sdh), params=dataclasses.replace(FAST, grip_squeeze=None))
     assert chase.grip == "chase" and chase.success, chase.reason
     assert chase.closed_links == good.closed_links  # the grip mode acts after the closing, not on it
+
+
+def test_the_grip_torque_is_the_hands_own_and_the_squeeze_follows_it(sdh, good):
+    """With ``close_force_scale`` None the closing torque is robot.yaml's ``grip_torque_scale`` (the SDH names
+    none: the default). A stalled finger's joint torque is its contact force times the lever: the same
+    posture at half the torque squeezes the cylinder half as hard, and the params say which torque was used."""
+    assert sdh.grip_torque_scale is None and good.params["close_force_scale"] == verify.DEFAULT_CLOSE_FORCE_SCALE
+    half = copy.copy(sdh)  # the loaded model is cached: change a copy
+    half.grip_torque_scale = verify.DEFAULT_CLOSE_FORCE_SCALE / 2
+    soft = _run_sdh(half, _sdh_closed(half))
+    assert soft.params["close_force_scale"] == half.grip_torque_scale
+    explicit = _run_sdh(sdh, _sdh_closed(sdh), params=dataclasses.replace(FAST, close_force_scale=0.25))
+    assert [c.force for c in explicit.closed_contacts] == [c.force for c in soft.closed_contacts]
+    squeeze = sum(c.force for c in soft.closed_contacts) / sum(c.force for c in good.closed_contacts)
+    assert squeeze == pytest.approx(0.5, abs=SQUEEZE_TOL)
+    assert soft.closing_stalled and soft.success, soft.reason
 
 
 @settings(max_examples=50, deadline=None)

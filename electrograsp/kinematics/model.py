@@ -80,6 +80,8 @@ class RobotModel:
     proxy: ProxySurface
     finger_map: dict[str, tuple[str, ...]]
     scale: float = 1.0  # body lengths relative to the URDF file (hand length scaling)
+    grip_torque_scale: float | None = None  # robot.yaml's grip_torque_scale: the closing torque of the hand's grip
+    #   as a fraction of each closing joint's URDF effort (None: the verification's default)
 
     @property
     def dof(self) -> int:
@@ -248,4 +250,14 @@ def load_model(folder: str | Path, *, config: dict | None = None, scale: float =
     model = RobotModel(name, urdf, folder, config, tuple(link_names), joint_names, actuated, cm, off, lower, upper,
                        velocity, effort, acc, jerk, home, tuple(points), proxy, finger_map)
     model.scale = scale
+    model.grip_torque_scale = _grip_torque_scale(name, config.get("grip_torque_scale"))
     return model
+
+
+def _grip_torque_scale(name: str, value) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value <= 1:
+        raise ConfigError(f"{name}: grip_torque_scale must be a number in (0, 1] (a fraction of the URDF "
+                          f"efforts), got {value!r}")
+    return float(value)

@@ -33,7 +33,8 @@ real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
    turned ``approach_object_turn_deg``).
 4. **Close.** The closing joints (below) are commanded to ``q_final + close_offset * direction``
    (within the joint limits) at ``close_velocity_scale`` times their rated velocity, the torque limited
-   to ``close_force_scale`` times their effort, until they stall (every closing joint slower than ``stall_velocity`` for
+   to ``close_force_scale`` times their effort (by default the hand's own grip torque, robot.yaml's
+   ``grip_torque_scale``), until they stall (every closing joint slower than ``stall_velocity`` for
    ``stall_s``) or reach the target, at most ``close_s``. The arm and the other hand joints hold the
    plan's final posture. The object's pose relative to the palm (the grasp-centre link) is recorded. Then the
    grip (:func:`grip_mode`, from the contacts as tactile sensors read them): where some contact pushes the
@@ -113,6 +114,7 @@ __all__ = [
     "Camera",
     "CollisionReport",
     "Contact",
+    "DEFAULT_CLOSE_FORCE_SCALE",
     "Obstacle",
     "VerifyParams",
     "VerifyResult",
@@ -154,6 +156,8 @@ DROP_CHECK_STEPS = 24
 FLOOR_Z = -0.75
 #: A lift IK residual above this fails the grasp: the arm cannot raise the palm as asked [m].
 LIFT_IK_TOL = 0.005
+#: Closing torque as a fraction of the URDF efforts, for a robot whose robot.yaml names no ``grip_torque_scale``.
+DEFAULT_CLOSE_FORCE_SCALE = 0.5
 
 
 @dataclass(frozen=True)
@@ -177,7 +181,8 @@ class VerifyParams:
     close_offset: float = 0.6  # [rad] how far beyond the plan's final posture the closing joints are commanded: well
     #   past the touch (the plan ends 1 cm short), as a hand's grip command closes until its force limit stops it;
     #   0.3 left SDH fingers that met the bottle's neck with their proximal links short of wrapping it
-    close_force_scale: float = 0.5  # closing torque limit as a fraction of each joint's URDF effort
+    close_force_scale: float | None = None  # closing torque limit as a fraction of each joint's URDF effort; None:
+    #   the robot's own grip (robot.yaml ``grip_torque_scale``), else DEFAULT_CLOSE_FORCE_SCALE (0.5)
     close_velocity_scale: float = 1.0  # closing speed as a fraction of each joint's rated velocity
     close_s: float = 1.5  # [s] longest closing phase
     grip_squeeze: float | None = 0.05  # [rad] a grip that does not wedge the object (below) holds stiffly: the closing
@@ -236,8 +241,9 @@ class VerifyParams:
         if not 0 <= self.wedge_slope <= 1:
             raise ConfigError(f"VerifyParams.wedge_slope must be in [0, 1] (a unit normal's -z), got "
                               f"{self.wedge_slope!r}")
-        if not 0 < self.close_force_scale <= 10:
-            raise ConfigError(f"VerifyParams.close_force_scale must be in (0, 10], got {self.close_force_scale!r}")
+        if self.close_force_scale is not None and not 0 < self.close_force_scale <= 10:
+            raise ConfigError(f"VerifyParams.close_force_scale must be None (the robot's grip) or in (0, 10], got "
+                              f"{self.close_force_scale!r}")
         if not math.isfinite(self.gravity):
             raise ConfigError(f"VerifyParams.gravity must be finite, got {self.gravity!r}")
         for name in ("solver_iterations", "min_contact_links", "png_stride"):
@@ -646,6 +652,9 @@ def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh
         raise InvalidInputError(f"params must be a VerifyParams, got {type(p).__name__}")
     if not isinstance(model, RobotModel):
         raise InvalidInputError(f"model must be a RobotModel (electrograsp.robots.load), got {type(model).__name__}")
+    if p.close_force_scale is None:  # the hand's own grip torque; the result's params record the one used
+        own = getattr(model, "grip_torque_scale", None)
+        p = dataclasses.replace(p, close_force_scale=DEFAULT_CLOSE_FORCE_SCALE if own is None else own)
     q_plan, dt_plan = _check_plan(model, q_plan, dt_plan)
     mesh = _check_mesh(object_mesh)
     world_from_object = check_rigid(world_from_object, "world_from_object")

@@ -103,6 +103,8 @@ home:  # [rad] open hand, fingers slightly flexed, thumb a little opposed; J1 = 
   rh_THJ3: 0.0
   rh_THJ2: 0.1
   rh_THJ1: 0.2
+grip_torque_scale: 0.2  # the grip's closing torque, a fraction of the URDF efforts (verification; README: not a
+#   hardware figure)
 palm_links:  # links a closing joint moves that are part of the palm: their surface, not their core, keeps out of objects
   - rh_lfmetacarpal  # LFJ5 cups the palm; the metacarpal is the palm's little-finger edge
 interaction_points:  # [m] in the link frame, on the palm (pad) side of the link's collision surface
