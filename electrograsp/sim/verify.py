@@ -653,7 +653,7 @@ def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh
     if not isinstance(model, RobotModel):
         raise InvalidInputError(f"model must be a RobotModel (electrograsp.robots.load), got {type(model).__name__}")
     if p.close_force_scale is None:  # the hand's own grip torque; the result's params record the one used
-        own = getattr(model, "grip_torque_scale", None)
+        own = model.grip_torque_scale
         p = dataclasses.replace(p, close_force_scale=DEFAULT_CLOSE_FORCE_SCALE if own is None else own)
     q_plan, dt_plan = _check_plan(model, q_plan, dt_plan)
     mesh = _check_mesh(object_mesh)
