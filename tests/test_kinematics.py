@@ -343,7 +343,9 @@ def test_a_grip_torque_scale_outside_0_1_is_refused(value):
         load_model(folder, config=config)
 
 
-def test_an_arm_with_a_hand_grips_with_the_hands_torque():
-    # robot.yaml's grip belongs to the hand: the composition takes it from there; a hand without one has none
-    assert robots.load("lwr4_shadow").grip_torque_scale == robots.load("shadow_hand").grip_torque_scale is not None
-    assert robots.load("lwr4_sdh").grip_torque_scale is None and robots.load("kuka_lwr4").grip_torque_scale is None
+@pytest.mark.parametrize("arm_hand, hand", [("lwr4_sdh", "schunk_sdh"), ("lwr4_shadow", "shadow_hand"),
+                                            ("lwr4_metamorphic", "kcl_metamorphic")])
+def test_an_arm_with_a_hand_grips_with_the_hands_torque(arm_hand, hand):
+    # robot.yaml's grip belongs to the hand (the arm names none): the composition takes it from there
+    assert robots.load("kuka_lwr4").grip_torque_scale is None
+    assert robots.load(arm_hand).grip_torque_scale == robots.load(hand).grip_torque_scale

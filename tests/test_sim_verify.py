@@ -53,8 +53,9 @@ EQUILIBRIUM_TOL = 0.01
 #: Tolerance on the object's rise against the commanded lift [m].
 LIFT_TOL = 0.01
 #: Contact forces of a stalled closing follow its torque to this (absolute, of their ratio): the contacts shift and
-#: friction takes part of the torque as the squeeze changes (half the SDH's torque: 0.42 of the force, a quarter: 0.21).
-SQUEEZE_TOL = 0.15
+#: friction takes part of the torque as the squeeze changes (the SDH at 0.375 against 0.75 of its efforts: 0.50 of the
+#: force; 0.25 against 0.5: 0.42).
+SQUEEZE_TOL = 0.1
 #: A plan holding the robot still must be tracked to this [rad].
 HOLD_TOL = 0.05
 #: A mount pointing down: its +z along world -z.
@@ -160,19 +161,23 @@ def test_a_grip_that_wedges_nothing_holds_stiffly_and_either_grip_holds(sdh, goo
 
 
 def test_the_grip_torque_is_the_hands_own_and_the_squeeze_follows_it(sdh, good):
-    """With ``close_force_scale`` None the closing torque is robot.yaml's ``grip_torque_scale`` (the SDH names
-    none: the default). A stalled finger's joint torque is its contact force times the lever: the same
-    posture at half the torque squeezes the cylinder half as hard, and the params say which torque was used."""
-    assert sdh.grip_torque_scale is None and good.params["close_force_scale"] == verify.DEFAULT_CLOSE_FORCE_SCALE
+    """With ``close_force_scale`` None the closing torque is robot.yaml's ``grip_torque_scale``, or the default for
+    a hand that names none. A stalled finger's joint torque is its contact force times the lever: the same
+    posture at half the torque squeezes the cylinder about half as hard, and the params say which torque was used."""
+    assert good.params["close_force_scale"] == sdh.grip_torque_scale is not None
     half = copy.copy(sdh)  # the loaded model is cached: change a copy
-    half.grip_torque_scale = verify.DEFAULT_CLOSE_FORCE_SCALE / 2
+    half.grip_torque_scale = sdh.grip_torque_scale / 2
     soft = _run_sdh(half, _sdh_closed(half))
     assert soft.params["close_force_scale"] == half.grip_torque_scale
-    explicit = _run_sdh(sdh, _sdh_closed(sdh), params=dataclasses.replace(FAST, close_force_scale=0.25))
+    explicit = _run_sdh(sdh, _sdh_closed(sdh),
+                        params=dataclasses.replace(FAST, close_force_scale=half.grip_torque_scale))
     assert [c.force for c in explicit.closed_contacts] == [c.force for c in soft.closed_contacts]
     squeeze = sum(c.force for c in soft.closed_contacts) / sum(c.force for c in good.closed_contacts)
     assert squeeze == pytest.approx(0.5, abs=SQUEEZE_TOL)
     assert soft.closing_stalled and soft.success, soft.reason
+    plain = copy.copy(sdh)
+    plain.grip_torque_scale = None
+    assert _run_sdh(plain, _sdh_closed(plain)).params["close_force_scale"] == verify.DEFAULT_CLOSE_FORCE_SCALE
 
 
 @settings(max_examples=50, deadline=None)

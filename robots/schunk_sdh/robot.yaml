@@ -141,6 +141,8 @@ proxy_surface:                  # triangles [m] in the link frame, CCW about the
 grasp_center:  # where a grasped object sits: 6 cm above the palm centre along the palm normal
   link: sdh_mount
   offset: [0.0, 0.0, 0.1345]
+grip_torque_scale: 0.75        # the grip's closing torque, a fraction of the URDF efforts (verification; README: chosen
+                                #   by measurement, not a hardware figure)
 finger_map:                     # human finger -> SDH fingers: the thumb opposes fingers 1 and 2 (README)
   thumb: [thumb]
   index: [finger1]
