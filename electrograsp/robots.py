@@ -59,13 +59,23 @@ def _config(name: str) -> tuple[Path, dict]:
 
 
 @lru_cache(maxsize=32)
-def _load_cached(name: str, mtime: float, scale: float) -> RobotModel:
-    folder, cfg = _config(name)
+def _load_cached(name: str, where: Path, mtimes: tuple[float, ...], scale: float) -> RobotModel:
+    folder, cfg = _config(name)  # ``where`` (robots_dir()) only keys the cache: $ELECTROGRASP_ROBOTS may change
     return load_model(folder, config=cfg, scale=scale)
 
 
+def _mtimes(name: str) -> tuple[float, ...]:
+    """The modification times of robot ``name``'s robot.yaml and, for an arm + hand, of its parts' (the
+    composition takes keys from them): the model cache's key, so that editing a part reloads the whole."""
+    path = robots_dir() / name / "robot.yaml"
+    own = path.stat().st_mtime
+    spec = _parsed(path, own).get("compose") or {}
+    parts = [robots_dir() / str(spec[k]) / "robot.yaml" for k in ("arm", "hand") if k in spec]
+    return (own, *(p.stat().st_mtime for p in parts if p.exists()))
+
+
 def load(name: str, *, hand_length: float | None = None) -> RobotModel:
-    """Load robot ``name`` (cached until its robot.yaml changes).
+    """Load robot ``name`` (cached until its robot.yaml, or an arm + hand's parts', changes).
 
     ``hand_length`` [m] scales a model that declares ``scale_reference.hand_length`` (the human hand)
     so that its hand length is the given one; lengths scale linearly, masses with the volume.
@@ -80,8 +90,7 @@ def load(name: str, *, hand_length: float | None = None) -> RobotModel:
         if not hand_length > 0:
             raise InvalidInputError(f"hand_length must be > 0 [m], got {hand_length!r}")
         scale = float(hand_length) / float(ref)
-    mtime = (folder / "robot.yaml").stat().st_mtime
-    return _load_cached(name, mtime, scale)
+    return _load_cached(name, robots_dir(), _mtimes(name), scale)
 
 
 def compose(name: str, *, write: bool = True) -> str:

@@ -3,6 +3,9 @@ their gradients, and bad input."""
 
 from __future__ import annotations
 
+import os
+import shutil
+
 import numpy as np
 import pytest
 import trimesh
@@ -349,3 +352,18 @@ def test_an_arm_with_a_hand_grips_with_the_hands_torque(arm_hand, hand):
     # robot.yaml's grip belongs to the hand (the arm names none): the composition takes it from there
     assert robots.load("kuka_lwr4").grip_torque_scale is None
     assert robots.load(arm_hand).grip_torque_scale == robots.load(hand).grip_torque_scale
+
+
+def test_editing_a_hand_reloads_the_arm_with_that_hand(tmp_path, monkeypatch):
+    # the composition takes keys from its parts' robot.yaml: the model cache must notice an edit there
+    for name in ("kuka_lwr4", "schunk_sdh", "lwr4_sdh"):
+        shutil.copytree(robots.robots_dir() / name, tmp_path / name)
+    monkeypatch.setenv("ELECTROGRASP_ROBOTS", str(tmp_path))
+    before = robots.load("lwr4_sdh").grip_torque_scale
+    hand = tmp_path / "schunk_sdh" / "robot.yaml"
+    config = yaml.safe_load(hand.read_text())
+    config["grip_torque_scale"] = before / 2
+    hand.write_text(yaml.safe_dump(config))
+    stat = hand.stat()
+    os.utime(hand, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))  # a coarse clock must still see it change
+    assert robots.load("lwr4_sdh").grip_torque_scale == before / 2
