@@ -64,13 +64,13 @@ def _load_cached(name: str, where: Path, mtimes: tuple[float, ...], scale: float
     return load_model(folder, config=cfg, scale=scale)
 
 
-def _mtimes(name: str) -> tuple[float, ...]:
-    """The modification times of robot ``name``'s robot.yaml and, for an arm + hand, of its parts' (the
-    composition takes keys from them): the model cache's key, so that editing a part reloads the whole."""
-    path = robots_dir() / name / "robot.yaml"
+def _mtimes(where: Path, name: str) -> tuple[float, ...]:
+    """The modification times of robot ``name``'s robot.yaml in ``where`` and, for an arm + hand, of its parts'
+    (the composition takes keys from them): the model cache's key, so that editing a part reloads the whole."""
+    path = where / name / "robot.yaml"
     own = path.stat().st_mtime
     spec = _parsed(path, own).get("compose") or {}
-    parts = [robots_dir() / str(spec[k]) / "robot.yaml" for k in ("arm", "hand") if k in spec]
+    parts = [where / str(spec[k]) / "robot.yaml" for k in ("arm", "hand") if k in spec]
     return (own, *(p.stat().st_mtime for p in parts if p.exists()))
 
 
@@ -90,7 +90,8 @@ def load(name: str, *, hand_length: float | None = None) -> RobotModel:
         if not hand_length > 0:
             raise InvalidInputError(f"hand_length must be > 0 [m], got {hand_length!r}")
         scale = float(hand_length) / float(ref)
-    return _load_cached(name, robots_dir(), _mtimes(name), scale)
+    where = robots_dir()
+    return _load_cached(name, where, _mtimes(where, name), scale)
 
 
 def compose(name: str, *, write: bool = True) -> str:
