@@ -402,6 +402,36 @@ def _worker(args):
     return rec
 
 
+def _field_owners(experiments) -> list[tuple[Experiment, bool]]:
+    """(experiment, its target's field (True) or its session's (False)) for each distinct field the experiments
+    use, first use first."""
+    seen, owners = set(), []
+    for exp in experiments:
+        for target, key in ((False, f"session:{exp.session}"), (True, exp.target or f"session:{exp.session}")):
+            if key not in seen:
+                seen.add(key)
+                owners.append((exp, target))
+    return owners
+
+
+def _bake_worker(args) -> None:
+    """Charge and bake one field in a pool worker, into the disk cache (and the worker's Context). Run once per
+    distinct field before the trials: else the first trial of each worker, started together, would both solve
+    and bake the same object. In the workers, on one thread each, so that the fields are the bits the trials
+    would have computed themselves (a charge solve on two BLAS threads differs in the last bits, and the planning
+    and simulation downstream are sensitive to them: a report from fields baked in the parent differed by one
+    or two trials of ten in four experiments)."""
+    global _CTX
+    out, quick, cache, exp, target = args
+    if "_CTX" not in globals() or _CTX.out != out:
+        _CTX = Context(out=out, quick=quick, cache=cache)
+    if target:
+        mesh, key = target_mesh(_CTX, exp)
+        _CTX.field(key, mesh)
+    else:
+        _CTX.field(f"session:{exp.session}", _CTX.session(exp.session).object_mesh)
+
+
 def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool = False, workers: int = 2,
             cache: Path | None = None, progress=None, baseline_seeds: int | None = None) -> list[dict]:
     """Every (experiment, method, seed) trial, in ``workers`` processes: the transfer over ``seeds`` poses, the
@@ -424,6 +454,8 @@ def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool 
     # the records come back in the jobs' order.
     order = sorted(range(len(jobs)), key=lambda i: jobs[i][4] != "electrostatic")
     with _one_thread_per_worker(), mp.get_context("spawn").Pool(workers) as pool:
+        pool.map(_bake_worker, [(out, quick, cache, exp, target) for exp, target in _field_owners(experiments)],
+                 chunksize=1)
         for k, rec in enumerate(pool.imap(_worker, [jobs[i] for i in order])):
             records.append(rec)
             if progress:
