@@ -305,6 +305,49 @@ def test_the_least_distance_by_branch_and_bound_is_the_full_batch_minimum(sdh_ne
                                rtol=0, atol=1e-9)
 
 
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), yaw=st.floats(-np.pi, np.pi), tilt=st.floats(-0.5, 0.5))
+def test_a_box_obstacle_bound_is_a_lower_bound_and_spares_fcl_the_far_side_of_a_table(sdh_near_a_bottle, seed, yaw,
+                                                                                        tilt):
+    """A table-sized box (0.8 x 0.8 x 0.04 m, turned and tilted) 12 cm under the SDH's palm: its bounding sphere
+    holds most links, yet the primitives' distance to the box itself puts most pairs beyond a 2 cm cutoff. Every
+    skipped pair's distance is at most the exact one (fcl on every pair), the computed ones are exact, and the
+    collision task (the hinge on a 2 cm cutoff) is what it is with every pair computed."""
+    from electrograsp.planning.maps import CollisionMap
+
+    model, cm, _ = sdh_near_a_bottle
+    palm = Kinematics(model).points(model.home)[0][model.point_index("palm_center")]
+    c, s, ct, st_ = np.cos(yaw), np.sin(yaw), np.cos(tilt), np.sin(tilt)
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]]) @ np.array([[1, 0, 0], [0, ct, -st_], [0, st_, ct]])
+    pose[:3, 3] = palm - [0.0, 0.0, 0.12]
+    table = obstacle_box([0.8, 0.8, 0.04], pose)
+    qs = np.clip(model.home + np.random.default_rng(seed).uniform(-0.3, 0.3, (5, model.dof)), model.lower,
+                 model.upper)
+    cutoff = 0.02
+    batch = cm.obstacle_distances_batch(qs, [table], cutoff=cutoff)
+    full = cm.obstacle_distances_batch(qs, [table])
+    centres = cm.obstacle_distances_batch(qs, [table], gradient=False, witness=False, cutoff=cutoff).points[..., 0, :]
+    sphere_gap = np.linalg.norm(centres - pose[:3, 3], axis=-1) - cm.radii[batch.pairs[:, 0]] - table.radius
+    near = sphere_gap <= cutoff  # the pairs the sphere alone would send to fcl: the hand's and the forearm's
+    skipped = ~batch.checked
+    assert near.mean() > 0.5 and (skipped & near).sum() > 0.5 * near.sum()
+    assert (batch.distance[skipped] <= full.distance[skipped] + 1e-12).all()
+    assert (full.distance[skipped] > cutoff).all()
+    np.testing.assert_array_equal(batch.distance[batch.checked], full.distance[batch.checked])
+    hinge = CollisionMap(model, [table], safe_distance=cutoff, collision=cm)
+    phi, jac = hinge.evaluate(qs)
+    ref_phi, ref_jac = hinge_of(full, cutoff, hinge.dmin)
+    np.testing.assert_array_equal(phi, ref_phi)
+    np.testing.assert_allclose(jac, ref_jac, rtol=1e-12, atol=1e-12)
+
+
+def hinge_of(batch, safe: float, dmin: float):
+    from electrograsp.planning.maps import _reciprocal_hinge
+
+    return _reciprocal_hinge(batch.distance, batch.gradient, safe, dmin)
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_mesh_broad_phase_never_overestimates_the_distance_and_never_misses_the_inside(seed):

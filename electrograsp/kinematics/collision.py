@@ -197,14 +197,15 @@ def _build_broad_phase(mesh: trimesh.Trimesh) -> MeshBroadPhase:
 @dataclass(frozen=True)
 class Obstacle:
     """An fcl collision object with a bounding sphere (``center (3,)`` [m] in the robot's base frame,
-    ``radius`` [m]) for the broad phase; mesh obstacles also carry a :class:`MeshBroadPhase` and their
-    ``pose (4, 4)`` (base from obstacle frame)."""
+    ``radius`` [m]) for the broad phase; mesh obstacles also carry a :class:`MeshBroadPhase`, boxes their
+    ``half_extents (3,)`` [m], and both their ``pose (4, 4)`` (base from obstacle frame)."""
 
     obj: fcl.CollisionObject
     center: np.ndarray
     radius: float
     broad: MeshBroadPhase | None = None
     pose: np.ndarray | None = None
+    half_extents: np.ndarray | None = None
 
 
 def obstacle_from_mesh(mesh: trimesh.Trimesh, pose: np.ndarray | None = None) -> Obstacle:
@@ -227,7 +228,7 @@ def obstacle_box(extents, pose: np.ndarray | None = None) -> Obstacle:
     pose = np.eye(4) if pose is None else np.asarray(pose, dtype=float)
     ext = np.asarray(extents, dtype=float)
     return Obstacle(fcl.CollisionObject(fcl.Box(*ext.tolist()), fcl.Transform(pose[:3, :3], pose[:3, 3])),
-                    pose[:3, 3].copy(), float(np.linalg.norm(ext) / 2))
+                    pose[:3, 3].copy(), float(np.linalg.norm(ext) / 2), pose=pose.copy(), half_extents=ext / 2)
 
 
 def _as_obstacle(o) -> Obstacle:
@@ -281,8 +282,8 @@ class DistanceSet:
 class DistanceBatch:
     """:class:`DistanceSet` for K configurations: ``distance (K, P)``, ``points (K, P, 2, 3)``,
     ``gradient (K, P, n)``; ``pairs (P, 2)`` as there. ``checked (K, P)`` marks the pairs fcl computed;
-    the others were beyond the cutoff: their distance is the bounding-sphere gap (a lower bound) and
-    their gradient zero."""
+    the others were beyond the cutoff: their distance is the broad phase's lower bound (the bounding spheres'
+    gap, or the tighter one of a mesh or box obstacle) and their gradient zero."""
 
     distance: np.ndarray
     pairs: np.ndarray
@@ -405,7 +406,10 @@ class CollisionModel:
     def _gaps(self, q, pairs: np.ndarray, obstacles: list[Obstacle] | None, cutoff: float,
               poses: np.ndarray | None):
         """The broad phase of :meth:`_batch`: (q, poses, primitive poses (K, prims, 4, 4), centres of the pairs'
-        two sides (K, P, 3) each, lower bounds ``gap (K, P)`` of the pairs' distances, obstacle inverses)."""
+        two sides (K, P, 3) each, lower bounds ``gap (K, P)`` of the pairs' distances, obstacle inverses).
+        Within ``cutoff`` of a mesh obstacle's sphere, the bound is the mesh broad phase's; of a box's, the primitive
+        centre's distance to the box less the primitive's bounding radius (the table's bounding sphere, 1.1 m
+        across, holds every link near the object: without it each of them went to fcl at every step)."""
         q = self.kin._as_q(q)
         poses = self.kin.link_poses(q) if poses is None else poses
         if poses.ndim == 3:
@@ -436,6 +440,17 @@ class CollisionModel:
                 local = ca[kk, cols[cc]] @ inv[:3, :3].T + inv[:3, 3]
                 bound = ob.broad.lower_bound(local) - self.radii[a_idx[cols[cc]]]
                 gap[kk, cols[cc]] = np.maximum(gap[kk, cols[cc]], bound)
+        if obstacles is not None and np.isfinite(cutoff):
+            for o, ob in enumerate(obstacles):
+                cols = np.flatnonzero(b_idx == o)
+                if ob.half_extents is None or not len(cols):
+                    continue
+                rot, off = ob.pose[:3, :3], ob.pose[:3, 3]
+                local = np.abs((ca[:, cols] - off) @ rot) - ob.half_extents  # (K, C, 3): rot.T (c - off) per centre
+                outside = np.linalg.norm(np.maximum(local, 0.0), axis=-1)
+                # a centre inside the box: no bound (the depth may be anything)
+                bound = np.where(outside > 0.0, outside - self.radii[a_idx[cols]], -np.inf)
+                gap[:, cols] = np.maximum(gap[:, cols], bound)
         return q, poses, prim_t, ca, cb, gap, inverse
 
     def _inside(self, checked: np.ndarray, ca: np.ndarray, b_idx: np.ndarray, obstacles, inverse) -> np.ndarray:
@@ -447,15 +462,22 @@ class CollisionModel:
                 inside[kk, cc] = obstacles[o].broad.surely_inside(ca[kk, cc] @ inv[:3, :3].T + inv[:3, 3])
         return inside
 
-    def _exact(self, prim_t_k: np.ndarray, a: int, b: int, obstacles, inverse, inside: bool, witness: bool):
+    def _exact(self, prim_t: np.ndarray, k: int, a: int, b: int, obstacles, inverse, inside: bool, witness: bool,
+               placed: np.ndarray):
         """(signed distance, (point on the robot primitive, point on the other) or None without ``witness``) of
         one pair: fcl, or the broad phase's estimate for a primitive crossing or inside a closed mesh (see
-        MESH_TOUCH). ``prim_t_k (prims, 4, 4)``: the primitives' poses at the pair's configuration."""
-        ta = prim_t_k[a]
-        self.objects[a].setTransform(fcl.Transform(ta[:3, :3], ta[:3, 3]))
+        MESH_TOUCH). ``prim_t (K, prims, 4, 4)``: the primitives' poses; ``k`` the pair's configuration;
+        ``placed (prims,)`` the configuration each primitive's fcl object sits at in this query (-1: none),
+        kept up to date (a primitive's pairs with several obstacles place it once)."""
+        ta = prim_t[k, a]
+        if placed[a] != k:
+            self.objects[a].setTransform(fcl.Transform(ta[:3, :3], ta[:3, 3]))
+            placed[a] = k
         if obstacles is None:
-            tb = prim_t_k[b]
-            self.objects[b].setTransform(fcl.Transform(tb[:3, :3], tb[:3, 3]))
+            if placed[b] != k:
+                tb = prim_t[k, b]
+                self.objects[b].setTransform(fcl.Transform(tb[:3, :3], tb[:3, 3]))
+                placed[b] = k
             other = self.objects[b]
         else:
             other = obstacles[b].obj
@@ -480,8 +502,10 @@ class CollisionModel:
         dist = gap.copy()
         points = np.stack([ca, cb], axis=2).copy()
         inside = self._inside(checked, ca, b_idx, obstacles, inverse)
+        placed = np.full(len(self.prims), -1)
         for k, p in zip(*np.nonzero(checked), strict=True):
-            d, pts = self._exact(prim_t[k], a_idx[p], b_idx[p], obstacles, inverse, bool(inside[k, p]), witness)
+            d, pts = self._exact(prim_t, k, a_idx[p], b_idx[p], obstacles, inverse, bool(inside[k, p]), witness,
+                                 placed)
             dist[k, p] = d
             if pts is not None:
                 points[k, p] = pts
@@ -514,6 +538,7 @@ class CollisionModel:
         a_idx, b_idx = pairs[:, 0], pairs[:, 1]
         inside = self._inside(gap <= min(cutoff, 0.0), ca, b_idx, obs, inverse)
         out = np.full(len(q), np.inf)
+        placed = np.full(len(self.prims), -1)
         for k in range(len(q)):
             best = np.inf
             for p in np.argsort(gap[k], kind="stable"):
@@ -523,7 +548,7 @@ class CollisionModel:
                 if g > cutoff:  # beyond the cutoff the bound is the value (as in obstacle_distances_batch)
                     best = min(best, g)
                     continue
-                d, _ = self._exact(prim_t[k], a_idx[p], b_idx[p], obs, inverse, bool(inside[k, p]), False)
+                d, _ = self._exact(prim_t, k, a_idx[p], b_idx[p], obs, inverse, bool(inside[k, p]), False, placed)
                 best = min(best, d)
             out[k] = best
         self._q, self._poses = None, None
@@ -533,8 +558,8 @@ class CollisionModel:
                            poses: np.ndarray | None = None) -> DistanceSet:
         """Signed distance of every robot primitive to every obstacle at ``q (n,)``.
 
-        Pairs whose bounding spheres are more than ``cutoff`` [m] apart skip fcl: their distance is the
-        gap between the spheres (a lower bound) and their gradient zero.
+        Pairs whose broad-phase bound (the bounding spheres' gap, or the tighter one of a mesh or box obstacle) is
+        beyond ``cutoff`` [m] skip fcl: their distance is that lower bound and their gradient zero.
         """
         if np.ndim(q) != 1:
             raise InvalidInputError("obstacle_distances takes one configuration q of shape (n,)")
