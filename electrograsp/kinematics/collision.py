@@ -427,30 +427,26 @@ class CollisionModel:
         inverse = {} if obstacles is None else {o: np.linalg.inv(ob.pose) for o, ob in enumerate(obstacles)
                                                 if ob.broad is not None}
         if obstacles is not None and np.isfinite(cutoff):
-            # Mesh obstacles: a tighter bound from the distance of each primitive's centre to the surface.
             for o, ob in enumerate(obstacles):
                 cols = np.flatnonzero(b_idx == o)
-                if ob.broad is None or not len(cols):
+                if not len(cols):
                     continue
-                near = gap[:, cols] <= cutoff
-                if not near.any():
-                    continue
-                kk, cc = np.nonzero(near)
-                inv = inverse[o]
-                local = ca[kk, cols[cc]] @ inv[:3, :3].T + inv[:3, 3]
-                bound = ob.broad.lower_bound(local) - self.radii[a_idx[cols[cc]]]
-                gap[kk, cols[cc]] = np.maximum(gap[kk, cols[cc]], bound)
-        if obstacles is not None and np.isfinite(cutoff):
-            for o, ob in enumerate(obstacles):
-                cols = np.flatnonzero(b_idx == o)
-                if ob.half_extents is None or not len(cols):
-                    continue
-                rot, off = ob.pose[:3, :3], ob.pose[:3, 3]
-                local = np.abs((ca[:, cols] - off) @ rot) - ob.half_extents  # (K, C, 3): rot.T (c - off) per centre
-                outside = np.linalg.norm(np.maximum(local, 0.0), axis=-1)
-                # a centre inside the box: no bound (the depth may be anything)
-                bound = np.where(outside > 0.0, outside - self.radii[a_idx[cols]], -np.inf)
-                gap[:, cols] = np.maximum(gap[:, cols], bound)
+                if ob.broad is not None:  # a mesh: the distance of each primitive's centre to its surface
+                    near = gap[:, cols] <= cutoff
+                    if not near.any():
+                        continue
+                    kk, cc = np.nonzero(near)
+                    inv = inverse[o]
+                    local = ca[kk, cols[cc]] @ inv[:3, :3].T + inv[:3, 3]
+                    bound = ob.broad.lower_bound(local) - self.radii[a_idx[cols[cc]]]
+                    gap[kk, cols[cc]] = np.maximum(gap[kk, cols[cc]], bound)
+                elif ob.half_extents is not None:  # a box: the distance of each primitive's centre to it
+                    rot, off = ob.pose[:3, :3], ob.pose[:3, 3]
+                    local = np.abs((ca[:, cols] - off) @ rot) - ob.half_extents  # (K, C, 3): rot.T (c - off)
+                    outside = np.linalg.norm(np.maximum(local, 0.0), axis=-1)
+                    # a centre inside the box: no bound (the depth may be anything)
+                    bound = np.where(outside > 0.0, outside - self.radii[a_idx[cols]], -np.inf)
+                    gap[:, cols] = np.maximum(gap[:, cols], bound)
         return q, poses, prim_t, ca, cb, gap, inverse
 
     def _inside(self, checked: np.ndarray, ca: np.ndarray, b_idx: np.ndarray, obstacles, inverse) -> np.ndarray:
