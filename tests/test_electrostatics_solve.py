@@ -191,3 +191,29 @@ def test_disk_potential_is_one_on_the_disk(disk_solutions, rng):
     phi_far, _ = triangle_potential_field(far, geom.verts, sol.density)
     c = float((sol.density * geom.area).sum())
     np.testing.assert_allclose(phi_far * 50 * radius / c, 1.0, rtol=0, atol=3e-4)
+
+
+#: A solve in a fresh process (its BLAS and numba thread counts are fixed at import): the densities' SHA-1.
+_DENSITY_DIGEST = """
+import hashlib, trimesh
+from electrograsp.electrostatics import TriangleGeometry, solve_density
+m = trimesh.creation.icosphere(subdivisions=3)
+print(hashlib.sha1(solve_density(TriangleGeometry.from_mesh(m.vertices, m.faces)).density.tobytes()).hexdigest())
+"""
+
+
+def test_the_charges_are_the_same_bits_on_one_thread_or_two():
+    """1280 triangles, solved in processes with one and with two BLAS and numba threads: the same densities, bit for
+    bit (a threaded LU sums in another order: its last bits moved, and the plans built on them with it)."""
+    import os
+    import subprocess
+    import sys
+
+    digests = set()
+    for threads in ("1", "2"):
+        env = dict(os.environ, OPENBLAS_NUM_THREADS=threads, OMP_NUM_THREADS=threads, MKL_NUM_THREADS=threads,
+                   NUMBA_NUM_THREADS=threads)
+        out = subprocess.run([sys.executable, "-c", _DENSITY_DIGEST], capture_output=True, text=True, check=True,
+                             env=env)
+        digests.add(out.stdout.strip().splitlines()[-1])
+    assert len(digests) == 1

@@ -21,6 +21,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
+from threadpoolctl import threadpool_limits
 
 from ..errors import SolverError
 from . import _kernels as K
@@ -71,6 +72,12 @@ def assemble_matrix(geom: TriangleGeometry, *, exact: bool = False) -> np.ndarra
                             qw, geom.centroid, near2, *buckets)
 
 
+#: BLAS threads of the charge solve: one, so that its result is the same bits on any core count (the assembly, in
+#: numba, is parallel and exact: each matrix entry is computed alone). On 2 cores a second thread saved < 0.5 s
+#: of a 5120-triangle solve.
+SOLVE_BLAS_THREADS = 1
+
+
 def solve_density(geom: TriangleGeometry, params: SolveParams = SolveParams()) -> ChargeSolution:
     """Solve P s = 1 for the densities of ``geom``; raises :class:`SolverError` if it cannot."""
     n = len(geom)
@@ -78,10 +85,14 @@ def solve_density(geom: TriangleGeometry, params: SolveParams = SolveParams()) -
     if method == "auto":
         method = "direct" if n <= params.direct_max else "iterative"
     t0 = time.perf_counter()
-    if method == "direct":
-        sol = _solve_direct(geom)
-    else:
-        sol = _solve_iterative(geom, params)
+    # A threaded LU (or GMRES's BLAS) sums in an order that depends on the thread count: the densities would differ
+    # in their last bits between machines, and the planning and simulation downstream amplify that (a report from
+    # charges solved on two threads differed from the one-thread report by one or two trials of ten).
+    with threadpool_limits(limits=SOLVE_BLAS_THREADS, user_api="blas"):
+        if method == "direct":
+            sol = _solve_direct(geom)
+        else:
+            sol = _solve_iterative(geom, params)
     density, residual, iterations = sol
     seconds = time.perf_counter() - t0
     if not np.isfinite(density).all():
