@@ -193,18 +193,26 @@ def test_disk_potential_is_one_on_the_disk(disk_solutions, rng):
     np.testing.assert_allclose(phi_far * 50 * radius / c, 1.0, rtol=0, atol=3e-4)
 
 
-#: A solve in a fresh process (its BLAS and numba thread counts are fixed at import): the densities' SHA-1.
+#: A solve and a coarse bake in a fresh process (its BLAS and numba thread counts are fixed at import): the SHA-1 of
+#: the densities and of every array of the baked field.
 _DENSITY_DIGEST = """
-import hashlib, trimesh
-from electrograsp.electrostatics import TriangleGeometry, solve_density
+import hashlib, numpy as np, trimesh
+from electrograsp.electrostatics import BakeParams, TriangleGeometry, charge, solve_density
 m = trimesh.creation.icosphere(subdivisions=3)
 print(hashlib.sha1(solve_density(TriangleGeometry.from_mesh(m.vertices, m.faces)).density.tobytes()).hexdigest())
+baked = charge(m, cache=False).bake(params=BakeParams(resolution=24), cache=False)
+h = hashlib.sha1()
+for name in sorted(vars(baked)):
+    if isinstance(getattr(baked, name), np.ndarray):
+        h.update(name.encode() + np.ascontiguousarray(getattr(baked, name)).tobytes())
+print(h.hexdigest())
 """
 
 
-def test_the_charges_are_the_same_bits_on_one_thread_or_two():
-    """1280 triangles, solved in processes with one and with two BLAS and numba threads: the same densities, bit for
-    bit (a threaded LU sums in another order: its last bits moved, and the plans built on them with it)."""
+def test_the_charges_and_the_bake_are_the_same_bits_on_one_thread_or_two():
+    """1280 triangles, solved and baked (24^3 nodes) in processes with one and with two BLAS and numba threads: the
+    same densities and the same baked arrays, bit for bit (a threaded LU sums in another order: its last bits moved,
+    and the plans built on them with it; the bake's parallel loops compute each node alone)."""
     import os
     import subprocess
     import sys
@@ -215,5 +223,5 @@ def test_the_charges_are_the_same_bits_on_one_thread_or_two():
                    NUMBA_NUM_THREADS=threads)
         out = subprocess.run([sys.executable, "-c", _DENSITY_DIGEST], capture_output=True, text=True, check=True,
                              env=env)
-        digests.add(out.stdout.strip().splitlines()[-1])
+        digests.add(tuple(out.stdout.strip().splitlines()[-2:]))
     assert len(digests) == 1
