@@ -375,10 +375,18 @@ class _TrialLog(logging.Handler):
         self.messages.append(f"{record.name}: {record.getMessage()}")
 
 
+def _worker_context(out: Path, quick: bool, cache: Path | None) -> Context:
+    """The pool worker's Context, made on its first job (for another output folder, anew): its sessions and fields
+    load once per process."""
+    global _CTX
+    if "_CTX" not in globals() or _CTX.out != out:
+        _CTX = Context(out=out, quick=quick, cache=cache)
+    return _CTX
+
+
 def _worker(args):
     """One trial in a pool worker (each process keeps its own Context: sessions and fields load once); the
     trial's warnings are in its record (``warnings``), not on stderr."""
-    global _CTX
     out, quick, cache, exp, method, seed, render = args
     root = logging.getLogger()
     collect = _TrialLog()
@@ -386,10 +394,9 @@ def _worker(args):
     # with this one on the chain, the last resort is not used.
     root.addHandler(collect)
     try:
-        if "_CTX" not in globals() or _CTX.out != out:
-            _CTX = Context(out=out, quick=quick, cache=cache)
+        ctx = _worker_context(out, quick, cache)
         try:
-            rec = run_trial(_CTX, exp, method, seed, render=render)
+            rec = run_trial(ctx, exp, method, seed, render=render)
         except Exception as exc:  # noqa: BLE001 - a failed trial is a row of the report, not a crash of the run
             log.exception("trial %s / %s / %d failed", exp.name, method, seed)
             rec = {"experiment": exp.name, "method": method, "seed": seed, "success": False,
@@ -421,15 +428,13 @@ def _bake_worker(args) -> None:
     would have computed themselves (a charge solve on two BLAS threads differs in the last bits, and the planning
     and simulation downstream are sensitive to them: a report from fields baked in the parent differed by one
     or two trials of ten in four experiments)."""
-    global _CTX
     out, quick, cache, exp, target = args
-    if "_CTX" not in globals() or _CTX.out != out:
-        _CTX = Context(out=out, quick=quick, cache=cache)
+    ctx = _worker_context(out, quick, cache)
     if target:
-        mesh, key = target_mesh(_CTX, exp)
-        _CTX.field(key, mesh)
+        mesh, key = target_mesh(ctx, exp)
+        ctx.field(key, mesh)
     else:
-        _CTX.field(f"session:{exp.session}", _CTX.session(exp.session).object_mesh)
+        ctx.field(f"session:{exp.session}", ctx.session(exp.session).object_mesh)
 
 
 def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool = False, workers: int = 2,
