@@ -272,3 +272,57 @@ def test_link_samples_cover_every_primitive_in_its_link_frame():
             d = min(_primitive_distance(g, np.linalg.inv(g.origin)[:3, :3] @ p + np.linalg.inv(g.origin)[:3, 3])
                     for g in prims)
             assert d < 1e-9
+
+
+class _JointWell:
+    """phi(q) = (q_j - c)^2 - w^2 on one joint j of n: minima at q_j = c -+ w."""
+
+    dim = 1
+
+    def __init__(self, n: int, j: int, centre: float, half_width: float) -> None:
+        self.n, self.j, self.c, self.w = n, j, centre, half_width
+
+    def evaluate(self, q):
+        q = np.atleast_2d(q)
+        d = q[:, self.j] - self.c
+        jac = np.zeros((len(q), 1, self.n))
+        jac[:, 0, self.j] = 2.0 * d
+        return (d**2 - self.w**2)[:, None], jac
+
+
+def test_a_stuck_posture_is_solved_again_with_the_hand_open_and_the_better_kept():
+    """A finger joint in the wrong one of two wells (the LWR4 + SDH's finger 1 proximal, wells at home - 0.6 and
+    at home, a weak pull making the one at home better): the solve from inside the wrong well stays there; from
+    the same arm posture with the hand at home it reaches the right one, and that is kept with the arm untouched;
+    a posture already in the right well is kept as it is."""
+    from electrograsp import robots
+    from electrograsp.kinematics import Kinematics
+    from electrograsp.transfer._joints import arm_joints
+    from electrograsp.transfer.plan import GRASP_STARTS, _restart_open
+
+    model = robots.load("lwr4_sdh")
+    kin = Kinematics(model)
+    j = model.actuated.index("sdh_finger1_proximal_joint")
+    home = model.home[j]
+    select = np.eye(model.dof)[[j]]
+    tasks = [Task(_JointWell(model.dof, j, home - 0.3, 0.3), rho=10.0, target=np.zeros(1), final_only=True),
+             Task(LinearMap(select), rho=0.01, target=np.array([home + 0.5]), final_only=True)]
+    params = GraspPoseParams(posture=0.0, restart_cost=0.005)
+    rng = np.random.default_rng(3)
+    start = np.clip(model.home + rng.normal(0.0, 0.3, model.dof), model.lower, model.upper)
+    start[j] = home - 0.55  # in the wrong well
+    other = start.copy()
+    other[j] = home - 0.7  # the plan's two starts (AICO's and the naive one), both in the wrong well
+    stuck = solve_grasp_pose(tasks, [start, other], model.lower, model.upper, STEPS, params)
+    assert stuck.q[j] == pytest.approx(home - 0.6, abs=0.02) and stuck.cost > params.restart_cost
+    fixed = _restart_open(stuck, tasks, model, kin, STEPS, params)
+    assert fixed.q[j] == pytest.approx(home, abs=0.02)
+    assert fixed.cost < stuck.cost and GRASP_STARTS[fixed.start] == "open hand"
+    assert fixed.start_costs[-1] == pytest.approx(fixed.cost) and min(fixed.start_costs[:2]) == stuck.cost
+    arm = arm_joints(model, kin)
+    np.testing.assert_allclose(fixed.q[arm], stuck.q[arm], atol=1e-9)
+    # already right: the open hand solves to the same well, no better; the posture stays
+    good = solve_grasp_pose(tasks, [np.where(np.arange(model.dof) == j, home + 0.05, start), other], model.lower,
+                            model.upper, STEPS, params)
+    kept = _restart_open(good, tasks, model, kin, STEPS, params)
+    assert kept.start == good.start == 0 and np.array_equal(kept.q, good.q) and len(kept.start_costs) == 3

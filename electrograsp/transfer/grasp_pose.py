@@ -65,6 +65,8 @@ class GraspPoseParams:
     #   around a fingertip on the surface its pad's samples are a few mm inside; a link deeper is a collision)
     finger_depth: float = 1e4  # rho of the finger links' surface points' depth beyond penetration_allowance
     #   [1/m^2] (DepthMap: exact, where the interior potential is blurred over a grid cell)
+    restart_cost: float | None = 20.0  # a best posture costing more than this (well-met targets cost ~1-10 on the
+    #   bundled experiments) is solved again from its arm posture with the hand open; None: never
     blend_from: float = 0.5  # the trajectory blends into the solved grasp from this fraction of the motion on
     posture: float = 0.1  # rho of the joints' distance from the start [1/rad^2]: small against the tasks, it
     #   holds the arm's self-motion (7 joints for a 6-D hand pose, plus the hand's spare ones), which the tasks
@@ -74,10 +76,11 @@ class GraspPoseParams:
     def __post_init__(self) -> None:
         counts = (self.max_evaluations, self.polish_evaluations)
         if (min(counts) < 1 or not self.tolerance > 0 or self.scene_clearance < 0 or self.penetration < 0
-                or self.posture < 0 or self.penetration_allowance < 0 or self.finger_depth < 0):
+                or self.posture < 0 or self.penetration_allowance < 0 or self.finger_depth < 0
+                or (self.restart_cost is not None and not self.restart_cost >= 0)):
             raise InvalidInputError("GraspPoseParams needs max_evaluations >= 1, polish_evaluations >= 1, "
                                     "tolerance > 0, and scene_clearance, penetration, penetration_allowance, "
-                                    "finger_depth and posture >= 0")
+                                    "finger_depth and posture >= 0, restart_cost >= 0 or None")
         if not 0 <= self.blend_from < 1:
             raise InvalidInputError(f"GraspPoseParams.blend_from must be in [0, 1), got {self.blend_from!r}")
 

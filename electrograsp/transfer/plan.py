@@ -19,7 +19,7 @@ import io
 import json
 import logging
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import trimesh
@@ -32,7 +32,7 @@ from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
-from ._joints import finger_links, hand_links, moving_links, rigid_links
+from ._joints import finger_links, hand_joints, hand_links, moving_links, rigid_links
 from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
 from .closing import grasp_closing
@@ -41,6 +41,7 @@ from .encode import Encoding, encode, resample
 from .grasp_pose import (
     AttachedPotentialMap,
     DepthMap,
+    GraspPose,
     GraspPoseParams,
     PenetrationMap,
     blend_into,
@@ -277,6 +278,28 @@ def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(np.einsum("...i,...i->...", unit(a), unit(b)), -1.0, 1.0))
 
 
+#: The grasp-posture solve's starts, in order: AICO's last slice, the naive transfer's, and (when both end stuck)
+#: the better one's arm posture with the hand open.
+GRASP_STARTS = ("aico", "naive", "open hand")
+
+
+def _restart_open(pose: GraspPose, tasks: list[Task], model: RobotModel, kin: Kinematics, steps: int,
+                  params: GraspPoseParams) -> GraspPose:
+    """``pose`` solved again from its own arm posture with the hand open (home), the better of the two kept.
+
+    A solve that ends above ``params.restart_cost`` is stuck, typically with a finger closed through the
+    object: its hinges push the finger out sideways, and the targets pull it back in. Opened, the fingers
+    close onto the targets from outside (the KCL Metamorphic's perturbed pose 2: cost 66 -> 4.8)."""
+    opened = pose.q.copy()
+    hand = hand_joints(model, kin)
+    opened[hand] = np.clip(model.home[hand], model.lower[hand], model.upper[hand])
+    again = solve_grasp_pose(tasks, [opened], model.lower, model.upper, steps, params)
+    log.debug("grasp posture of cost %.3g solved again with the hand open: %.3g", pose.cost, again.cost)
+    costs, seconds = pose.start_costs + again.start_costs, pose.seconds + again.seconds
+    best = replace(again, start=len(pose.start_costs)) if again.cost < pose.cost else pose
+    return replace(best, start_costs=costs, seconds=seconds)
+
+
 def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                   profile: TransferProfile = TransferProfile(),  # noqa: B008 - frozen
                   *, object_mesh: trimesh.Trimesh | None = None, obstacles: list[trimesh.Trimesh] = (),
@@ -394,12 +417,14 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     # AICO's last slice is held back by the smoothness prior: the grasp is solved on its own, from AICO's end
     # and the naive one, and the motion blended into it (the executed reach is re-planned around it anyway).
     pose = solve_grasp_pose(grasp_tasks, [q[-1], init[-1]], model.lower, model.upper, steps, grasp)
+    if grasp.restart_cost is not None and pose.cost > grasp.restart_cost:
+        pose = _restart_open(pose, grasp_tasks, model, kin, steps, grasp)
     q = np.clip(blend_into(q, pose.q, grasp.blend_from), model.lower, model.upper)
     planned = encode(field_, model, q, human.t, object_from_base=base, points=robot_points)
     aico = {"cost_start": float(res.cost_history[0]), "cost": float(res.cost), "iterations": int(res.iterations),
             "stop_reason": res.stop_reason, "seconds": float(res.seconds),
             "task_costs_final": {k: float(v[-1]) for k, v in res.task_costs.items()},
-            "grasp_pose": {"cost": pose.cost, "start": ("aico", "naive")[pose.start],
+            "grasp_pose": {"cost": pose.cost, "start": GRASP_STARTS[pose.start],
                            "start_costs": list(pose.start_costs), "task_costs": pose.task_costs,
                            "seconds": pose.seconds}}
     st = sq = None
