@@ -7,7 +7,8 @@
   fingertip-position mappings (the paper's section II-B), the latter also the naive initialisation;
   :mod:`.approach` how a planned grasp is executed (pre-shape, collision-free reach to a pre-grasp, straight
   approach along the palm normal, closing to just short of the object); :mod:`.grasp_pose` the grasp posture
-  solved on its own (bounded least squares over the last slice's tasks), which AICO's motion is blended into.
+  solved on its own (bounded least squares over the last slice's tasks), which AICO's motion is blended into;
+  :mod:`.squeeze` the task that the touching fingers close into the object, not along it.
 
 The core takes a :class:`Demonstration` (times, human joints, object pose); ``capture.session`` sessions
 convert to one with ``capture.session.Session.demonstration()``.
@@ -31,9 +32,10 @@ from .plan import (
     rigid_links,
 )
 from .profiles import PROFILES, TransferProfile, profile
+from .squeeze import SqueezeMap
 
 __all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "BasePlacement", "Demonstration", "Encoding", "Execution",
-           "GraspPose", "GraspPoseParams", "PointPair", "TransferPlan", "TransferProfile", "arm_joints",
+           "GraspPose", "GraspPoseParams", "PointPair", "SqueezeMap", "TransferPlan", "TransferProfile", "arm_joints",
            "closing_direction", "encode", "encode_demonstration", "execute_grasp", "executed_trajectory",
            "fingertip_mapping", "grasp_closing", "hand_joints", "joint_mapping", "load_plan", "place_base",
            "plan_transfer", "point_pairs", "profile", "resample", "resting_tips", "rigid_links", "solve_grasp_pose",

@@ -35,7 +35,7 @@ from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimit
 from ._joints import finger_links, hand_joints, hand_links, moving_links, rigid_links
 from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
-from .closing import grasp_closing
+from .closing import CONTACT_POTENTIAL, grasp_closing
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
 from .grasp_pose import (
@@ -51,6 +51,7 @@ from .grasp_pose import (
 from .placement import place_base
 from .profiles import TransferProfile
 from .scene import TABLE_EXTENTS, _table_pose, planning_scene, scene_obstacle, table_box, table_obstacle  # noqa: F401 - re-exported
+from .squeeze import SqueezeMap
 
 __all__ = ["Demonstration", "TransferPlan", "encode_demonstration", "executed_trajectory", "load_plan",
            "plan_transfer", "rigid_links", "scene_obstacle", "smooth_trajectory", "table_box",
@@ -410,6 +411,13 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         depth = DepthMap(kin, field_, ld, od, base, grasp.penetration_allowance)
         grasp_tasks.append(Task(depth, rho=grasp.finger_depth, target=np.zeros(depth.dim), final_only=True,
                                 name="finger_depth"))
+    if profile.squeeze > 0:  # the fingertips that touch (their human partners' do) close into the object
+        touching = [p.robot for p in point_pairs(demo.model(), model, ("tip",))
+                    if human.uvp[-1, human.point_names.index(p.human), 2] >= CONTACT_POTENTIAL]
+        if touching:
+            squeeze = SqueezeMap(model, field_, touching, kinematics=kin, base_pose=base)
+            grasp_tasks.append(Task(squeeze, rho=profile.squeeze, target=np.zeros(squeeze.dim), final_only=True,
+                                    name="squeeze"))
     tasks.append(Task(JointLimitMap(model), rho=profile.limits, target=np.zeros(model.dof), name="limits"))
     params = AicoParams(T=profile.T, max_iterations=profile.max_iterations)
     res = Aico(params, init[0], W=np.eye(model.dof) * profile.prior, tasks=tasks, init=init).solve()

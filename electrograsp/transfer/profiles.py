@@ -39,6 +39,8 @@ class TransferProfile:
     force_closure: float = 0.0  # rho of the final-step force-closure task (0: none)
     force_closure_target: float = 0.05  # smooth quality asked for
     mu: float = 0.5  # friction of the force-closure task
+    squeeze: float = 0.0  # rho of the grasp posture's squeeze hinge (:class:`.squeeze.SqueezeMap`: each touching
+    #   fingertip's closing motion within 45 deg of straight into the object); 0: none
     limits: float = 1e4  # rho of the joint-limit hinge
     prior: float = 1e3  # W = prior x I (kinematic AICO): smoothness of the motion against the targets
     max_iterations: int = 60  # AICO sweeps at most
@@ -47,7 +49,7 @@ class TransferProfile:
     def __post_init__(self) -> None:
         if self.T < 2:
             raise InvalidInputError(f"TransferProfile.T must be >= 2, got {self.T}")
-        for name in ("potential", "uv", "coverage", "collision", "force_closure", "limits", "floor"):
+        for name in ("potential", "uv", "coverage", "collision", "force_closure", "squeeze", "limits", "floor"):
             if getattr(self, name) < 0:
                 raise InvalidInputError(f"TransferProfile.{name} must be >= 0")
         if not self.prior > 0 or not 0 <= self.floor <= 1:
@@ -62,10 +64,13 @@ PROFILES: dict[str, TransferProfile] = {
     # The force-closure task and the stronger collision hinge pull the fingertips off the demonstrated (u, v):
     # twice the paper's uv weight holds them near it (SDH around the obstacle, perturbed poses 0-19: median
     # (u, v) error 0.117 -> 0.080 rad, 13 -> 15 grasps held; 150 starts to cost grasps again, 7 of poses 0-9).
+    # Force closure asks for contacts that can resist any wrench; the squeeze, that the closing fingers press on
+    # them rather than slide (SDH around the obstacle, perturbed poses 0-19, held: 14 of 20 without it; squeeze 1:
+    # 15, 3: 17, 10: 10; median (u, v) error 0.09 rad at 3).
     "stable": TransferProfile(
-        name="stable", force_closure=1e2, collision=1e-1, safe_distance=0.03, uv=60.0,
-        description="around obstacles: force closure at the last step, stronger collision avoidance, twice the "
-                    "(u, v) weight"),
+        name="stable", force_closure=1e2, collision=1e-1, safe_distance=0.03, uv=60.0, squeeze=3.0,
+        description="around obstacles: force closure at the last step, the touching fingers closing into the "
+                    "object, stronger collision avoidance, twice the (u, v) weight"),
     "two_finger": TransferProfile(
         name="two_finger", coverage_parts={"thumb": 1.0, "finger1": 1.0, "index": 1.0, "finger2": 0.0, "middle": 0.0,
                                            "ring": 0.0, "little": 0.0, "palm": 0.0},
