@@ -167,6 +167,22 @@ def test_bad_input_is_refused_with_what_is_valid(metamorphic):
         grasp_closing(model, model.home, box, np.eye(4), human=empty, pairs=pairs, kinematics=kin)
 
 
+def test_a_human_point_touches_from_the_contact_potential_on_at_the_last_slice():
+    """The last slice decides (an earlier touch does not count); CONTACT_POTENTIAL itself touches."""
+    from electrograsp.transfer import PointPair
+    from electrograsp.transfer.closing import human_touches
+
+    names = ("thumb_tip",)
+    pair = PointPair("thumb_tip", "thumb_tip", "thumb", "tip")
+    for last, first, touches in ((CONTACT_POTENTIAL, 0.0, True), (np.nextafter(CONTACT_POTENTIAL, 0.0), 1.0, False),
+                                 (1.0, 0.2, True)):
+        uvp = np.zeros((2, 1, 3))
+        uvp[:, 0, 2] = first, last
+        human = Encoding(np.array([0.0, 1.0]), names, uvp, np.zeros((2, 1, 3)), np.zeros(2), np.zeros((2, 3)),
+                         np.zeros((2, 1), bool))
+        assert human_touches(human, pair) is touches
+
+
 def _own_joints(model, kin, q, name):
     """The joints that move the tip ``name`` and no other tip (by finite differences)."""
     k = _tips(model).index(name)

@@ -40,7 +40,8 @@ from .encode import Encoding
 
 log = logging.getLogger(__name__)
 
-__all__ = ["AIM_GAP", "AIM_REACH", "CONTACT_POTENTIAL", "RESTING_ANGLE_DEG", "grasp_closing", "resting_tips"]
+__all__ = ["AIM_GAP", "AIM_REACH", "CONTACT_POTENTIAL", "RESTING_ANGLE_DEG", "grasp_closing", "human_touches",
+           "resting_tips"]
 
 #: A tip whose nearest surface faces up within this angle rests on top of the object [deg]: 45 deg is where
 #: the push along the inward normal has as much downward as sideways component.
@@ -67,6 +68,15 @@ AIM_REACH = 0.03
 AIM_RANGE, AIM_STEPS = 0.5, 10
 #: ... and by how much nearer [m] the other way must come for the finger to turn.
 AIM_MARGIN = 0.001
+
+
+def human_touches(human: Encoding, pair: PointPair) -> bool:
+    """Whether ``pair``'s human point touches the object at the end of the demonstration ``human``: its
+    potential at the last slice at least :data:`CONTACT_POTENTIAL`."""
+    if pair.human not in human.point_names:
+        raise InvalidInputError(f"pair {pair.human}->{pair.robot}: the encoding has no point {pair.human!r} "
+                                f"(it has {list(human.point_names)})")
+    return not human.uvp[-1, human.point_names.index(pair.human), 2] < CONTACT_POTENTIAL
 
 
 def resting_tips(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh, object_from_base: np.ndarray,
@@ -152,12 +162,7 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
     holds = _resting(tips, outward, up)
     if human is not None:
         for p in pairs:
-            if p.kind != "tip" or p.robot not in holds:
-                continue
-            if p.human not in human.point_names:
-                raise InvalidInputError(f"pair {p.human}->{p.robot}: the encoding has no point {p.human!r} "
-                                        f"(it has {list(human.point_names)})")
-            if human.uvp[-1, human.point_names.index(p.human), 2] < CONTACT_POTENTIAL:
+            if p.kind == "tip" and p.robot in holds and not human_touches(human, p):
                 holds[p.robot] = True
     names = list(holds)
     if not names:

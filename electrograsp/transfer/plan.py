@@ -35,7 +35,7 @@ from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimit
 from ._joints import finger_links, hand_joints, hand_links, moving_links, rigid_links
 from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
-from .closing import CONTACT_POTENTIAL, grasp_closing
+from .closing import grasp_closing, human_touches
 from .correspondence import PointPair, point_pairs
 from .encode import Encoding, encode, resample
 from .grasp_pose import (
@@ -412,8 +412,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         grasp_tasks.append(Task(depth, rho=grasp.finger_depth, target=np.zeros(depth.dim), final_only=True,
                                 name="finger_depth"))
     if profile.squeeze > 0:  # the fingertips that touch (their human partners' do) close into the object
-        touching = [p.robot for p in point_pairs(demo.model(), model, ("tip",))
-                    if human.uvp[-1, human.point_names.index(p.human), 2] >= CONTACT_POTENTIAL]
+        touching = [p.robot for p in point_pairs(demo.model(), model, ("tip",)) if human_touches(human, p)]
         if touching:
             squeeze = SqueezeMap(model, field_, touching, kinematics=kin, base_pose=base)
             grasp_tasks.append(Task(squeeze, rho=profile.squeeze, target=np.zeros(squeeze.dim), final_only=True,
