@@ -27,6 +27,7 @@ from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 from ..planning.maps import _PointMap
 from .baselines import closing_direction
+from .closing import MOVES_TIP
 
 __all__ = ["SQUEEZE_LIMIT_DEG", "SqueezeMap", "finger_closing"]
 
@@ -35,8 +36,6 @@ __all__ = ["SQUEEZE_LIMIT_DEG", "SqueezeMap", "finger_closing"]
 SQUEEZE_LIMIT_DEG = 45.0
 #: Step of the central differences [rad].
 DIFF_STEP = 1e-4
-#: A joint moves a tip when the tip's Jacobian column is longer than this [m/rad].
-MOVES_TIP = 1e-6
 #: Below this field strength [V/m] or tip speed [m/rad] the direction is undefined: no cost there.
 DEGENERATE = 1e-9
 
