@@ -103,6 +103,19 @@ def test_reports_hold_the_runs_numbers(name, runs):
     assert all(w in text for t in data["trials"] for w in t["warnings"])
 
 
+def test_the_obstacle_styles_plan_with_their_own_tasks(runs):
+    """Around the obstacle the force-closure ("stable") style's grasp posture carries the force-closure and squeeze
+    tasks; the precision style's has force closure without the squeeze."""
+    _, out, _ = runs["05_obstacle.py"]
+    data = json.loads((out / "report.json").read_text())
+    costs = {t["experiment"]: t["planner"]["grasp_pose"]["task_costs"] for t in data["trials"]
+             if t["method"] == "electrostatic"}
+    stable = next(v for k, v in costs.items() if "force closure" in k)
+    precision = next(v for k, v in costs.items() if "precision" in k)
+    assert {"force_closure", "squeeze"} <= set(stable)
+    assert "force_closure" in precision and "squeeze" not in precision
+
+
 def _experiments_module():
     if str(EG) not in sys.path:
         sys.path.insert(0, str(EG))
