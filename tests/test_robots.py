@@ -263,3 +263,24 @@ def test_lwr4_flange_matches_dh_parameters():
         q = rng.uniform(-1.5, 1.5, 7)
         ours = kin.link_pose(q, "lwr4_flange_link")[0][:3, 3]
         assert np.allclose(ours, _dh(q, d, alpha)[:3, 3], atol=1e-9)
+
+
+#: Fingers per hand, from the hardware (SDH: three fingers; the others are five-fingered), 0 for the bare arm.
+FINGERS = {"kuka_lwr4": 0, "schunk_sdh": 3, "lwr4_sdh": 3, "shadow_hand": 5, "lwr4_shadow": 5,
+           "kcl_metamorphic": 5, "lwr4_metamorphic": 5, "human_hand": 5}
+
+
+@pytest.mark.parametrize("name", sorted(FINGERS))
+def test_fingertips_are_one_per_finger(name):
+    """One fingertip point per finger: each on a link of its own that some joint moves without moving another."""
+    from electrograsp.transfer._joints import fingertips
+
+    model = _model(name)
+    tips = fingertips(model)
+    assert len(tips) == FINGERS[name], [p.name for p in tips]
+    kin = Kinematics(model)
+    moves = kin.ancestors[[model.link_index(p.link) for p in tips]]  # (tips, joints): joint moves the tip's link
+    assert len({p.link for p in tips}) == len(tips)
+    for i, p in enumerate(tips):
+        others = np.delete(moves, i, axis=0).any(axis=0)
+        assert (moves[i] & ~others).any(), f"{name}: no joint moves {p.name} alone"

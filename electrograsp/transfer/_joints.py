@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..kinematics import Kinematics
-from ..kinematics.model import RobotModel
+from ..kinematics.model import InteractionPoint, RobotModel
 
-__all__ = ["arm_joints", "finger_links", "hand_joints", "hand_links", "moving_links", "rigid_links"]
+__all__ = ["arm_joints", "finger_links", "fingertips", "hand_joints", "hand_links", "moving_links", "rigid_links"]
 
 
 def arm_joints(model: RobotModel, kinematics: Kinematics | None = None) -> np.ndarray:
@@ -38,6 +38,11 @@ def hand_links(model: RobotModel, kinematics: Kinematics | None = None) -> list[
     cols = [model.joint_names.index(model.actuated[j]) for j in arm_joints(model, kin)]
     moved = kin.ancestors[:, cols].all(axis=1) if cols else np.ones(len(model.link_names), bool)
     return [name for name, m in zip(model.link_names, moved, strict=True) if m]
+
+
+def fingertips(model: RobotModel) -> list[InteractionPoint]:
+    """The robot's fingertip interaction points (role ``*_tip``), in ``robot.yaml`` order."""
+    return [p for p in model.points if p.role.endswith("_tip")]
 
 
 def finger_links(model: RobotModel, kinematics: Kinematics | None = None) -> list[str]:

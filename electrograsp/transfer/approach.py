@@ -44,7 +44,7 @@ from ..kinematics import Kinematics
 from ..kinematics.collision import CollisionModel, Obstacle
 from ..kinematics.model import RobotModel
 from ._ik import track
-from ._joints import arm_joints, hand_joints, moving_links
+from ._joints import arm_joints, fingertips, hand_joints, moving_links
 from .baselines import closing_direction
 
 __all__ = ["ApproachParams", "Execution", "execute_grasp", "smooth_execution"]
@@ -170,7 +170,7 @@ def _smoothstep(x: np.ndarray) -> np.ndarray:
 
 def _fingers(model: RobotModel, kin: Kinematics, closing: np.ndarray) -> list[tuple[np.ndarray, list[str]]]:
     """(closing joint indices, link names) per finger: a tip's chain of closing joints and the links they move."""
-    tips = [p for p in model.points if p.role.endswith("_tip")]
+    tips = fingertips(model)
     seen: set[int] = set()
     out = []
     act = [model.joint_names.index(n) for n in model.actuated]

@@ -19,7 +19,7 @@ from ..errors import InvalidInputError
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 from ._ik import track
-from ._joints import hand_joints
+from ._joints import fingertips, hand_joints
 from .correspondence import PointPair
 from .encode import Encoding
 
@@ -97,7 +97,7 @@ def closing_signs(robot: RobotModel, joints: list[str]) -> np.ndarray:
     kin = Kinematics(robot)
     gl, go = _grasp_centre(robot)
     centre = kin.attached(robot.home, [gl], [go], jacobian=False)[0][0, 0]
-    tips = [p for p in robot.points if p.role.endswith("_tip")]
+    tips = fingertips(robot)
     pos, jac = kin.attached(robot.home, kin.point_links[[robot.point_index(p.name) for p in tips]],
                             kin.point_offsets[[robot.point_index(p.name) for p in tips]])
     signs = np.ones(len(joints))
@@ -159,7 +159,7 @@ def closing_direction(robot: RobotModel, joints: list[str] | None = None) -> np.
     cpos, cjac = kin.attached(robot.home, [gl], [go])
     centre = cpos[0, 0]
     moves_palm = np.abs(cjac[0, 0]).sum(axis=0) > 1e-9  # wrist and arm joints move the grasp centre itself
-    tips = [p for p in robot.points if p.role.endswith("_tip")]
+    tips = fingertips(robot)
     idx = [robot.point_index(p.name) for p in tips]
     pos, jac = kin.attached(robot.home, kin.point_links[idx], kin.point_offsets[idx])
     d = pos[0] - centre

@@ -34,6 +34,7 @@ import trimesh
 from ..errors import InvalidInputError
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
+from ._joints import fingertips
 from .baselines import closing_direction
 from .correspondence import PointPair
 from .encode import Encoding
@@ -113,7 +114,7 @@ def _tip_normals(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh,
     """The fingertips' names and, per tip, the outward direction (object frame) of the surface nearest it (the
     closest face's normal within NORMAL_FROM_OFFSET of it or inside, the tip's own offset beyond) and its signed
     distance to the surface [m] (negative inside)."""
-    tips = [p.name for p in model.points if p.role.endswith("_tip")]
+    tips = [p.name for p in fingertips(model)]
     if not tips:
         return [], np.zeros((0, 3)), np.zeros(0)
     kin = kinematics if kinematics is not None else Kinematics(model)

@@ -26,6 +26,7 @@ from ..errors import InvalidInputError
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
 from ..planning.maps import _PointMap
+from ._joints import fingertips
 from .baselines import closing_direction
 from .closing import MOVES_TIP
 
@@ -44,7 +45,7 @@ def finger_closing(model: RobotModel, tips: list[str], kinematics: Kinematics | 
     """(len(tips), n): per fingertip point, the kinematic closing direction on the joints that move it and no
     other fingertip (at home), zero elsewhere (a palm joint that moves two fingers is no one finger's own)."""
     kin = kinematics if kinematics is not None else Kinematics(model)
-    every = [p.name for p in model.points if p.role.endswith("_tip")]
+    every = [p.name for p in fingertips(model)]
     unknown = [t for t in tips if t not in every]
     if unknown:
         raise InvalidInputError(f"{model.name}: {unknown} are not fingertip points (those are {every})")
