@@ -32,8 +32,9 @@ POSE_YAW_DEG = 15.0
 BAKE_RESOLUTION, BAKE_RESOLUTION_QUICK = 48, 32
 #: The smoothed plan (1 ms samples) is handed to the simulator every this many samples.
 SIM_DECIMATE = 4
-#: Frames per simulated second of the rendered runs (a PNG every second): TinyRenderer costs ~30 ms a frame.
-RENDER_FPS = 12
+#: Frames per simulated second of the rendered runs (a PNG every second): TinyRenderer costs ~30 ms a frame. Quick
+#: runs (CI's) render a coarse film: the same code path at a quarter of the frames.
+RENDER_FPS, RENDER_FPS_QUICK = 12, 3
 #: Methods compared.
 METHODS = ("electrostatic", "fingertip", "joint")
 #: The baselines run on the first this many of an experiment's poses (the same poses the transfer gets): the whole
@@ -235,7 +236,8 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     err = _angle(final.uvp[0], human.select([p.human for p in pairs]).uvp[-1])
     # A trial that collided in the approach, or dropped the object in the lift, has failed: unless rendered, its
     # run ends there.
-    vparams = (VerifyParams(render=render, video=render, fps=RENDER_FPS, png_stride=RENDER_FPS) if render
+    fps = RENDER_FPS_QUICK if ctx.quick else RENDER_FPS
+    vparams = (VerifyParams(render=render, video=render, fps=fps, png_stride=fps) if render
                else VerifyParams(stop_on_collision=True, stop_when_dropped=True))
     out_dir = ctx.out / "runs" / _slug(f"{exp.name} {method} {seed}") if render else None
     t1 = time.perf_counter()

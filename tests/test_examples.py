@@ -30,12 +30,14 @@ def _load(path: Path):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Run each example once with ``--quick`` (its own empty cache): name -> (module, output folder)."""
+    """Run each example once with ``--quick``: name -> (module, output folder). The examples start from one empty
+    cache, as ``make demo`` does: the first to need an object's field charges and bakes it, the others read it."""
     done = {}
+    cache = tmp_path_factory.mktemp("cache")
     for path in EXAMPLES:
         root = tmp_path_factory.mktemp(path.stem)
         with pytest.MonkeyPatch.context() as mp:
-            mp.setenv("ELECTROGRASP_CACHE", str(root / "cache"))
+            mp.setenv("ELECTROGRASP_CACHE", str(cache))
             module = _load(path)
             status = module.main(["--quick", "-o", str(root / "out")])
         done[path.name] = (module, root / "out", status)
