@@ -225,11 +225,11 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
             q = joint_mapping(human, qh, demo.model(), model, object_from_base)
         else:
             raise ValueError(f"unknown method {method!r}")
-        sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj,
-                                            world_from_object=world_obj)[0].q)
         # the same rule as the plan's: the fingers the human grasped with close, none resting on top
         closing = grasp_closing(model, q[-1], mesh, object_from_base, human=human,
                                 pairs=point_pairs(demo.model(), model, ("tip",)))
+        sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj,
+                                            world_from_object=world_obj, close_direction=closing)[0].q)
     plan_s = time.perf_counter() - t0
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in pairs])

@@ -16,6 +16,7 @@ from electrograsp.kinematics.collision import CollisionModel, obstacle_box
 from electrograsp.objects import named
 from electrograsp.transfer import Encoding, closing_direction, standing_frame
 from electrograsp.transfer._ik import track
+from electrograsp.transfer._joints import hand_joints
 from electrograsp.transfer.approach import ApproachParams, execute_grasp
 from electrograsp.transfer.plan import rigid_links, table_box
 
@@ -82,6 +83,26 @@ def test_pre_shape_clears_the_object_and_the_closing_stops_short(top_grasp):
     moved = ex.q_open - ex.q_grasp
     assert np.all(moved[closing == 0] == 0)
     assert np.all(moved * closing <= 1e-12)
+
+
+def test_a_finger_the_grasp_closes_the_other_way_pre_shapes_the_other_way(top_grasp):
+    """A grasp closing that extends a finger onto the object (:func:`grasp_closing`'s aim rule) has it pre-shape by
+    flexing, away from where its closing goes; the other fingers open as under the kinematic closing."""
+    model, _kin, _mesh, base, table_z, q_plan, obj, scene = top_grasp
+    closing = closing_direction(model)
+    plain = execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=scene)
+    turned = closing.copy()
+    j = model.actuated.index("sdh_finger1_proximal_joint")
+    turned[j] = -turned[j]
+    ex = execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=scene, close_direction=turned)
+    moved = ex.q_open - ex.q_grasp
+    assert moved[j] * turned[j] < -0.1  # opened against the grasp's own closing, i.e. flexed
+    assert (plain.q_open[j] - plain.q_grasp[j]) * closing[j] < -0.1  # where the kinematic opening extends it
+    # (the arm may back the grasp off along the approach, the flexed finger being nearer the sphere)
+    hand = hand_joints(model)
+    assert np.all(moved[hand] * turned[hand] <= 1e-12) and np.all(moved[hand][closing[hand] == 0] == 0)
+    with pytest.raises(InvalidInputError, match="close_direction"):
+        execute_grasp(model, q_plan, obj, base_pose=base, table_z=table_z, scene=scene, close_direction=closing[:3])
 
 
 def test_approach_is_a_straight_line_along_the_palm_normal_without_turning(top_grasp):

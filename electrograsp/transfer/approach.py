@@ -389,16 +389,27 @@ def _replan_reach(model: RobotModel, cm: CollisionModel, reach: np.ndarray, obst
 
 def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_pose: np.ndarray,
                   table_z: float, scene: list[Obstacle] = (),
-                  params: ApproachParams = ApproachParams()) -> Execution:  # noqa: B008 - frozen
+                  params: ApproachParams = ApproachParams(),  # noqa: B008 - frozen
+                  close_direction: np.ndarray | None = None) -> Execution:
     """The staged execution of ``q_plan (S, n)`` (its last slice the grasp) for the object ``obj`` (an fcl
     obstacle in the robot's BASE frame), around ``scene`` (the table and obstacles, base frame);
-    ``base_pose (4, 4)`` the base in the object frame, ``table_z`` the table top there [m]."""
+    ``base_pose (4, 4)`` the base in the object frame, ``table_z`` the table top there [m].
+    ``close_direction (n,)``: the grasp's closing (:func:`.closing.grasp_closing`); a joint it closes against the
+    kinematic closing (a thumb that extends onto the object) pre-shapes the other way too, away from the object.
+    None: the kinematic closing."""
     q_plan = np.asarray(q_plan, dtype=float)
     if q_plan.ndim != 2 or q_plan.shape[1] != model.dof or len(q_plan) < 2:
         raise InvalidInputError(f"execute_grasp needs q_plan of shape (S >= 2, {model.dof}), got {q_plan.shape}")
     kin = Kinematics(model)
     cm = CollisionModel(model, kin)
     closing = closing_direction(model)
+    if close_direction is not None:
+        close_direction = np.asarray(close_direction, dtype=float)
+        if close_direction.shape != (model.dof,) or not np.isin(close_direction, (-1.0, 0.0, 1.0)).all():
+            raise InvalidInputError(f"close_direction must be {model.dof} values in {{-1, 0, +1}}, got "
+                                    f"{close_direction!r}")
+        reversed_ = close_direction * closing < 0
+        closing[reversed_] = close_direction[reversed_]
     q_grasp = np.clip(q_plan[-1], model.lower, model.upper)
     fingers = _fingers(model, kin, closing)
     # The approach line: the palm's normal at the grasp, the base-frame points mapped to the object frame.

@@ -136,16 +136,18 @@ def _clear_start(model: RobotModel, q0: np.ndarray, scene: list, clearance: floa
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
                         table_z: float, obstacles: list[trimesh.Trimesh] = (),
                         params: ApproachParams = ApproachParams(),  # noqa: B008 - frozen
-                        *, world_from_object: np.ndarray | None = None):
+                        *, world_from_object: np.ndarray | None = None, close_direction: np.ndarray | None = None):
     """The ruckig trajectory that executes the grasp ``q (S, n)`` ends in (:func:`.approach.execute_grasp`:
     reach a pre-grasp around the table and ``obstacles``, approach along the palm normal, close to just short
     of ``mesh``; meshes in the object frame), within the robot's limits times SMOOTH_SPEED, sampled every
     SMOOTH_CYCLE; returns (trajectory, execution). ``world_from_object`` places the table as the
-    verification does (:func:`_table_pose`)."""
+    verification does (:func:`_table_pose`); ``close_direction`` the grasp's closing (its reversed fingers
+    pre-shape the other way)."""
     inv = np.linalg.inv(object_from_base)
     scene = planning_scene(obstacles, inv, table_z, world_from_object)
     obj = obstacle_from_mesh(mesh, inv)
-    ex = execute_grasp(model, q, obj, base_pose=object_from_base, table_z=table_z, scene=scene, params=params)
+    ex = execute_grasp(model, q, obj, base_pose=object_from_base, table_z=table_z, scene=scene, params=params,
+                       close_direction=close_direction)
     return smooth_execution(model, ex, [obj, *scene], Limits.from_model(model, scale=SMOOTH_SPEED), SMOOTH_CYCLE,
                             params)
 
@@ -434,9 +436,12 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             "grasp_pose": {"cost": pose.cost, "start": GRASP_STARTS[pose.start],
                            "start_costs": list(pose.start_costs), "task_costs": pose.task_costs,
                            "seconds": pose.seconds}}
+    closing = grasp_closing(model, q[-1], mesh, base, human=human, pairs=point_pairs(demo.model(), model, ("tip",)),
+                            kinematics=kin)
     st = sq = None
     if smooth_plan:
-        traj, ex = executed_trajectory(model, q, mesh, base, table, obstacles, approach, world_from_object=world)
+        traj, ex = executed_trajectory(model, q, mesh, base, table, obstacles, approach, world_from_object=world,
+                                       close_direction=closing)
         st, sq = np.asarray(traj.t), np.asarray(traj.q)
         aico["execution"] = {"finger_clearance_m": ex.finger_clearance, "knots": len(ex.q)}
     info = {"planning_s": time.perf_counter() - t0, "profile": asdict(profile)}
@@ -444,8 +449,6 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
              profile.name, res.iterations, res.stop_reason,
              float(np.median(_angle(planned.uvp[-1], goal.uvp[-1]))))
     target_name = target or getattr(getattr(field_, "obj", None), "name", None) or demo.object_name
-    closing = grasp_closing(model, q[-1], mesh, base, human=human, pairs=point_pairs(demo.model(), model, ("tip",)),
-                            kinematics=kin)
     return TransferPlan(model.name, profile.name, demo.object_name, human.t, q, init, base, pairs, human, planned,
                         aico, st, sq, info, target_name, mesh,
                         None if world is None else np.asarray(world, float), closing)
