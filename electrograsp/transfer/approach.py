@@ -7,8 +7,9 @@ A robot grasp is therefore executed in stages, as real grasp pipelines do:
 1. **Pre-grasp.** The palm backs off ``retreat`` along its normal (grasp centre minus palm centre at
    ``q_T``), turned upwards where that would run into the table; three points of the palm follow that
    straight line (damped least squares, warm-started from ``q_T``), so the palm does not turn.
-2. **Pre-shape.** Each finger opens from ``q_T`` against its closing direction (the smallest opening of a
-   searched range) until all its links clear the object by ``clearance`` and the table and obstacles by
+2. **Pre-shape.** Each finger opens from ``q_T`` against its closing direction (the grasp's own where it turns
+   a finger to extend onto the object, else the kinematic one), by the smallest opening of a searched range
+   that has all its links clear the object by ``clearance`` and the table and obstacles by
    ``scene_clearance``, at the grasp and all along the line (an open finger wrapped behind the object
    sweeps through it as the palm comes in); the open hand is ``q_open``. If no opening clears that line,
    or the arm or an open finger would touch the table or an obstacle on it, the line is tilted halfway up,
