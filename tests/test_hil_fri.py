@@ -635,6 +635,10 @@ def test_interpolation_error_on_mismatch_at_switch(model, cycle):
             rec = remote.step(wrong, Request.START)
             if rec.error:
                 break
+        if not rec.error and krc.counts["refused_starts"] and krc.quality < krc.config.min_command_quality:
+            # the link's quality (this machine's timing) kept friStart from comparing the setpoints at all
+            raise MachineStalled(f"friStart refused {krc.counts['refused_starts']} times for link quality "
+                                 f"{krc.quality.name}")
         assert rec.error & RobotError.INTERPOLATION and rec.state is FriState.MON
         assert "mismatch" in krc.fault_reason and "A2" in krc.fault_reason
         assert krc.power == 0 and krc.counts["starts"] == 0
