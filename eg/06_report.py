@@ -17,7 +17,8 @@ import _experiments as X  # noqa: E402 - eg/ is not a package
 
 
 def main(argv=None) -> int:
-    return X.example_main(argv, X.EXPERIMENTS, __doc__, name="06_report")
+    # quick (CI): the first experiment only; eg/02_three_hands.py's quick run plans the first two already
+    return X.example_main(argv, X.EXPERIMENTS, __doc__, name="06_report", quick_experiments=1)
 
 
 if __name__ == "__main__":

@@ -488,8 +488,9 @@ def _one_thread_per_worker():
                 os.environ[k] = v
 
 
-def example_main(argv, experiments, doc: str, *, name: str) -> int:
-    """The command line every experiment example shares: run, write ``report.md``/``report.json`` in ``-o``."""
+def example_main(argv, experiments, doc: str, *, name: str, quick_experiments: int = 2) -> int:
+    """The command line every experiment example shares: run, write ``report.md``/``report.json`` in ``-o``;
+    ``--quick`` runs the first ``quick_experiments`` of ``experiments``."""
     import argparse
     import datetime
     import sys
@@ -506,7 +507,7 @@ def example_main(argv, experiments, doc: str, *, name: str) -> int:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     seeds = args.seeds or (1 if args.quick else 10)
     workers = args.workers or (1 if args.quick else min(2, os.cpu_count() or 1))
-    exps = [e for e in experiments][: 2 if args.quick else None]
+    exps = [e for e in experiments][: quick_experiments if args.quick else None]
     if args.quick:
         exps = [Experiment(e.name, e.session, e.robot, e.target, e.profile, e.obstacle, e.figure,
                            e.methods[:2]) for e in exps]
