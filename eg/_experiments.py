@@ -153,10 +153,10 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     from electrograsp.sim._scene import Obstacle
     from electrograsp.sim.verify import VerifyParams, verify_grasp
     from electrograsp.transfer import (
+        demonstrated_closing,
         encode,
         encode_demonstration,
         fingertip_mapping,
-        grasp_closing,
         joint_mapping,
         place_base,
         plan_transfer,
@@ -225,9 +225,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
             q = joint_mapping(human, qh, demo.model(), model, object_from_base)
         else:
             raise ValueError(f"unknown method {method!r}")
-        # the same rule as the plan's: the fingers the human grasped with close, none resting on top
-        closing = grasp_closing(model, q[-1], mesh, object_from_base, human=human,
-                                pairs=point_pairs(demo.model(), model, ("tip",)))
+        closing = demonstrated_closing(demo, model, q[-1], mesh, object_from_base, human)  # the plan's rule
         sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj,
                                             world_from_object=world_obj, close_direction=closing)[0].q)
     plan_s = time.perf_counter() - t0

@@ -15,7 +15,15 @@ from hypothesis import strategies as st
 from electrograsp import robots
 from electrograsp.errors import InvalidInputError
 from electrograsp.kinematics import Kinematics
-from electrograsp.transfer import Encoding, closing_direction, grasp_closing, point_pairs, resting_tips
+from electrograsp.transfer import (
+    Demonstration,
+    Encoding,
+    closing_direction,
+    demonstrated_closing,
+    grasp_closing,
+    point_pairs,
+    resting_tips,
+)
 from electrograsp.transfer.closing import (
     AIM_GAP,
     AIM_MARGIN,
@@ -26,6 +34,8 @@ from electrograsp.transfer.closing import (
     RESTING_ANGLE_DEG,
 )
 
+#: The human hand's length [m] in the tests (the Metamorphic's pairs are the same at any length).
+HAND_LENGTH = 0.185
 #: Tilts this close to the rule's angle are left out: the face's normal is exact, the rule's edge is not the test.
 ANGLE_MARGIN_DEG = 2.0
 #: The test box's edge [m]: the tip sits over its face's centre, far from the edges.
@@ -52,7 +62,7 @@ def sdh():
 @pytest.fixture(scope="module")
 def metamorphic():
     model = robots.load("kcl_metamorphic")
-    return model, Kinematics(model), robots.load("human_hand", hand_length=0.185)
+    return model, Kinematics(model), robots.load("human_hand", hand_length=HAND_LENGTH)
 
 
 def _tips(model):
@@ -132,6 +142,9 @@ def test_the_fingers_whose_human_partner_did_not_touch_hold_and_only_they(metamo
         expect = kinematic
     assert np.array_equal(got, expect), sorted(away)
     assert AWAY_V < CONTACT_POTENTIAL <= TOUCHING_V
+    # The plan's and the baselines' rule: the same, with the pairs from the demonstration's own hand.
+    demo = Demonstration(np.array([0.0, 1.0]), np.zeros((2, human_model.dof)), HAND_LENGTH, np.eye(4))
+    assert np.array_equal(demonstrated_closing(demo, model, q, far, np.eye(4), human, kinematics=kin), expect)
 
 
 def test_a_grasp_with_every_finger_holding_closes_them_all(sdh):

@@ -25,6 +25,7 @@ from .placement import BasePlacement, place_base
 from .plan import (
     Demonstration,
     TransferPlan,
+    demonstrated_closing,
     encode_demonstration,
     executed_trajectory,
     load_plan,
@@ -36,7 +37,7 @@ from .squeeze import SqueezeMap
 
 __all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "BasePlacement", "Demonstration", "Encoding", "Execution",
            "GraspPose", "GraspPoseParams", "PointPair", "SqueezeMap", "TransferPlan", "TransferProfile", "arm_joints",
-           "closing_direction", "encode", "encode_demonstration", "execute_grasp", "executed_trajectory",
-           "fingertip_mapping", "grasp_closing", "hand_joints", "joint_mapping", "load_plan", "place_base",
-           "plan_transfer", "point_pairs", "profile", "resample", "resting_tips", "rigid_links", "solve_grasp_pose",
-           "standing_frame"]
+           "closing_direction", "demonstrated_closing", "encode", "encode_demonstration", "execute_grasp",
+           "executed_trajectory", "fingertip_mapping", "grasp_closing", "hand_joints", "joint_mapping", "load_plan",
+           "place_base", "plan_transfer", "point_pairs", "profile", "resample", "resting_tips", "rigid_links",
+           "solve_grasp_pose", "standing_frame"]

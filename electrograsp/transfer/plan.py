@@ -53,7 +53,8 @@ from .profiles import TransferProfile
 from .scene import TABLE_EXTENTS, _table_pose, planning_scene, scene_obstacle, table_box, table_obstacle  # noqa: F401 - re-exported
 from .squeeze import SqueezeMap
 
-__all__ = ["Demonstration", "TransferPlan", "encode_demonstration", "executed_trajectory", "load_plan",
+__all__ = ["Demonstration", "TransferPlan", "demonstrated_closing", "encode_demonstration", "executed_trajectory",
+           "load_plan",
            "plan_transfer", "rigid_links", "scene_obstacle", "smooth_trajectory", "table_box",
            "table_obstacle"]
 
@@ -101,6 +102,18 @@ def encode_demonstration(demo: Demonstration, field_, steps: int) -> tuple[Encod
     """The demonstration resampled to ``steps`` slices and encoded in ``field_``; returns (encoding, q)."""
     ts, qs = resample(demo.t, demo.q, steps)
     return encode(field_, demo.model(), qs, ts, object_from_base=demo.object_from_world()), qs
+
+
+def demonstrated_closing(demo: Demonstration, model: RobotModel, q_grasp: np.ndarray, object_mesh: trimesh.Trimesh,
+                         object_from_base: np.ndarray, human: Encoding, *,
+                         kinematics: Kinematics | None = None) -> np.ndarray:
+    """How the grasp posture ``q_grasp (n,)`` [rad] closes (n,) in {-1, 0, +1}, by the demonstration: the fingers the
+    human grasped with close, none resting on top (:func:`.closing.grasp_closing` with the fingertip
+    correspondence of ``demo``'s hand to ``model``; ``human`` is ``demo`` encoded, in the object's frame). The
+    plan and the baselines close by this one rule, so that their verification compares the postures alone."""
+    pairs = point_pairs(demo.model(), model, ("tip",))
+    return grasp_closing(model, q_grasp, object_mesh, object_from_base, human=human, pairs=pairs,
+                         kinematics=kinematics)
 
 
 def _naive_init(model: RobotModel, human: Encoding, pairs, base: np.ndarray, profile: TransferProfile) -> np.ndarray:
@@ -436,8 +449,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
             "grasp_pose": {"cost": pose.cost, "start": GRASP_STARTS[pose.start],
                            "start_costs": list(pose.start_costs), "task_costs": pose.task_costs,
                            "seconds": pose.seconds}}
-    closing = grasp_closing(model, q[-1], mesh, base, human=human, pairs=point_pairs(demo.model(), model, ("tip",)),
-                            kinematics=kin)
+    closing = demonstrated_closing(demo, model, q[-1], mesh, base, human, kinematics=kin)
     st = sq = None
     if smooth_plan:
         traj, ex = executed_trajectory(model, q, mesh, base, table, obstacles, approach, world_from_object=world,
