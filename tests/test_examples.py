@@ -28,20 +28,37 @@ def _load(path: Path):
     return module
 
 
+#: The examples run two at a time (each plans its trials in one process): the longest first, and the first two on
+#: different objects so that they do not bake the same field side by side.
+RUN_ORDER = ("02_three_hands", "04_sphere_styles", "06_report", "05_obstacle", "03_bottle_to_can",
+             "01_charge_and_field")
+#: Lines of an example's output kept in a failure's message.
+LOG_TAIL = 40
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Run each example once with ``--quick``: name -> (module, output folder). The examples start from one empty
-    cache, as ``make demo`` does: the first to need an object's field charges and bakes it, the others read it."""
-    done = {}
+    """Run each example once with ``--quick`` as a user would (``python eg/NN_name.py --quick -o OUT``), two at a
+    time: name -> (module, output folder, exit status, its output). The examples start from one empty cache, as
+    ``make demo`` does: the first to need an object's field charges and bakes it, the others read it."""
+    import os
+    import subprocess
+    from concurrent.futures import ThreadPoolExecutor
+
     cache = tmp_path_factory.mktemp("cache")
-    for path in EXAMPLES:
+    # One thread each: two examples already fill the two cores, and threads on top of them only contend.
+    env = {**os.environ, "ELECTROGRASP_CACHE": str(cache), **{k: "1" for k in _experiments_module().WORKER_THREAD_VARS}}
+    rank = {name: k for k, name in enumerate(RUN_ORDER)}
+    paths = sorted(EXAMPLES, key=lambda p: rank.get(p.stem, len(rank)))
+
+    def run(path: Path):
         root = tmp_path_factory.mktemp(path.stem)
-        with pytest.MonkeyPatch.context() as mp:
-            mp.setenv("ELECTROGRASP_CACHE", str(cache))
-            module = _load(path)
-            status = module.main(["--quick", "-o", str(root / "out")])
-        done[path.name] = (module, root / "out", status)
-    return done
+        proc = subprocess.run([sys.executable, str(path), "--quick", "-o", str(root / "out")], env=env,
+                              cwd=EG.parent, capture_output=True, text=True, check=False)
+        return path.name, (_load(path), root / "out", proc.returncode, proc.stdout + proc.stderr)
+
+    with ThreadPoolExecutor(max_workers=min(2, os.cpu_count() or 1)) as pool:
+        return dict(pool.map(run, paths))
 
 
 def test_there_are_examples():
@@ -51,9 +68,9 @@ def test_there_are_examples():
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def test_example_runs_quick(path, runs):
-    module, out, status = runs[path.name]
+    module, out, status, output = runs[path.name]
     assert module.__doc__, f"{path.name} has no docstring"
-    assert status in (0, None)
+    assert status == 0, f"{path.name} exited with {status}:\n" + "\n".join(output.splitlines()[-LOG_TAIL:])
     for name in EXPECTED.get(path.name, ()):
         assert (out / name).is_file(), f"{path.name} did not write {name}"
     for png in out.glob("*.png"):
@@ -63,7 +80,7 @@ def test_example_runs_quick(path, runs):
 
 def test_charge_and_field_json(runs):
     """The figures in field.json are there and sane."""
-    module, out, _ = runs["01_charge_and_field.py"]
+    module, out, _, _ = runs["01_charge_and_field.py"]
     record = json.loads((out / "field.json").read_text())
     assert record["object"] == "spray_bottle"
     assert record["triangles"] > 1000
@@ -87,7 +104,7 @@ def test_charge_and_field_json(runs):
 @pytest.mark.parametrize("name", ["02_three_hands", "04_sphere_styles"])
 def test_reports_hold_the_runs_numbers(name, runs):
     """The report's table is computed from its trials (never typed in), and every trial was verified."""
-    _, out, _ = runs[f"{name}.py"]
+    _, out, _, _ = runs[f"{name}.py"]
     data = json.loads((out / "report.json").read_text())
     assert data["trials"] and data["table"]
     for row in data["table"]:
@@ -108,7 +125,7 @@ def test_reports_hold_the_runs_numbers(name, runs):
 def test_the_obstacle_styles_plan_with_their_own_tasks(runs):
     """Around the obstacle the force-closure ("stable") style's grasp posture carries the force-closure and squeeze
     tasks; the precision style's has force closure without the squeeze."""
-    _, out, _ = runs["05_obstacle.py"]
+    _, out, _, _ = runs["05_obstacle.py"]
     data = json.loads((out / "report.json").read_text())
     costs = {t["experiment"]: t["planner"]["grasp_pose"]["task_costs"] for t in data["trials"]
              if t["method"] == "electrostatic"}
