@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from electrograsp.electrostatics import (
     BakeParams,
@@ -260,6 +262,32 @@ def test_inside_matches_winding_number(sphere3, charged_bowl, charged_torus, rng
         assert np.abs(wn - np.round(wn)).max() < 1e-9  # no point on the surface
         assert 20 < (wn > 0.5).sum() < len(p) - 20  # both kinds occur
         np.testing.assert_array_equal(f.inside(p), wn > 0.5)
+
+
+#: Offsets [m] of the near-surface points of the grid test: on the surface (a ray may graze an edge there) and
+#: just off it either way, far below the grid's widening of each triangle's box.
+NEAR_SURFACE_OFFSETS = (0.0, 1e-9, 1e-6)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**16), offset=st.sampled_from(NEAR_SURFACE_OFFSETS))
+def test_the_grid_inside_test_is_the_full_scans(sphere3, unit_cube, charged_bowl, charged_torus, seed, offset):
+    """inside() tests each ray only against the triangles its grid cell lists: the answers are those of the scan
+    over every triangle (the same Moller-Trumbore test and majority), bit for bit, on points in and around the box,
+    on the surface, on its vertices and a hair off it (where a widening too small would drop a crossing)."""
+    from electrograsp.electrostatics import _kernels
+    from electrograsp.electrostatics.charged import _RAY_DIRECTIONS
+
+    rng = np.random.default_rng(seed)
+    for f in (sphere3, unit_cube, charged_bowl, charged_torus):
+        lo, hi = f.mesh.bounds
+        box = rng.uniform(lo - 0.3 * (hi - lo), hi + 0.3 * (hi - lo), size=(300, 3))
+        surface, face = trimesh.sample.sample_surface(f.mesh, 300, seed=seed)
+        off = surface + offset * rng.choice([-1.0, 1.0], size=(300, 1)) * f.mesh.face_normals[face]
+        p = np.vstack([box, off, f.mesh.vertices + offset * rng.normal(size=f.mesh.vertices.shape)])
+        np.testing.assert_array_equal(f.inside(p), _kernels.ray_parity_inside(p, f.geometry.verts, _RAY_DIRECTIONS))
+    with pytest.raises(InvalidInputError, match="finite"):
+        f.inside(np.full((1, 3), np.nan))
 
 
 # ---------------------------------------------------------------------------------------- Gauss and coverage

@@ -40,6 +40,7 @@ __all__ = [
     "far_matvec",
     "near_matrix",
     "near_pairs_count",
+    "ray_hit",
     "ray_parity_inside",
     "solid_angles",
     "tri_kernel",
@@ -638,34 +639,39 @@ def closest_points(points, verts, centroid, radius, buckets):
     return out, tri, dist
 
 
+@njit(inline="always", **_JIT)
+def ray_hit(px, py, pz, dx, dy, dz, verts, l):
+    """1 if the ray p + t d, t > 0 crosses triangle ``l`` of ``verts`` (Moller-Trumbore), else 0."""
+    p = verts[l]
+    e1x, e1y, e1z = p[1, 0] - p[0, 0], p[1, 1] - p[0, 1], p[1, 2] - p[0, 2]
+    e2x, e2y, e2z = p[2, 0] - p[0, 0], p[2, 1] - p[0, 1], p[2, 2] - p[0, 2]
+    hx = dy * e2z - dz * e2y
+    hy = dz * e2x - dx * e2z
+    hz = dx * e2y - dy * e2x
+    a = e1x * hx + e1y * hy + e1z * hz
+    if a == 0.0:
+        return 0
+    f = 1.0 / a
+    sx, sy, sz = px - p[0, 0], py - p[0, 1], pz - p[0, 2]
+    u = f * (sx * hx + sy * hy + sz * hz)
+    if u < 0.0 or u > 1.0:
+        return 0
+    qx = sy * e1z - sz * e1y
+    qy = sz * e1x - sx * e1z
+    qz = sx * e1y - sy * e1x
+    v = f * (dx * qx + dy * qy + dz * qz)
+    if v < 0.0 or u + v > 1.0:
+        return 0
+    t = f * (e2x * qx + e2y * qy + e2z * qz)
+    return 1 if t > 0.0 else 0
+
+
 @njit(**_JIT)
 def _ray_crossings(px, py, pz, dx, dy, dz, verts):
-    """Number of triangles crossed by the ray p + t d, t > 0 (Moller-Trumbore)."""
+    """Number of triangles crossed by the ray p + t d, t > 0."""
     count = 0
     for l in range(verts.shape[0]):
-        p = verts[l]
-        e1x, e1y, e1z = p[1, 0] - p[0, 0], p[1, 1] - p[0, 1], p[1, 2] - p[0, 2]
-        e2x, e2y, e2z = p[2, 0] - p[0, 0], p[2, 1] - p[0, 1], p[2, 2] - p[0, 2]
-        hx = dy * e2z - dz * e2y
-        hy = dz * e2x - dx * e2z
-        hz = dx * e2y - dy * e2x
-        a = e1x * hx + e1y * hy + e1z * hz
-        if a == 0.0:
-            continue
-        f = 1.0 / a
-        sx, sy, sz = px - p[0, 0], py - p[0, 1], pz - p[0, 2]
-        u = f * (sx * hx + sy * hy + sz * hz)
-        if u < 0.0 or u > 1.0:
-            continue
-        qx = sy * e1z - sz * e1y
-        qy = sz * e1x - sx * e1z
-        qz = sx * e1y - sy * e1x
-        v = f * (dx * qx + dy * qy + dz * qz)
-        if v < 0.0 or u + v > 1.0:
-            continue
-        t = f * (e2x * qx + e2y * qy + e2z * qz)
-        if t > 0.0:
-            count += 1
+        count += ray_hit(px, py, pz, dx, dy, dz, verts, l)
     return count
 
 

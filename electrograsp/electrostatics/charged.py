@@ -22,7 +22,7 @@ import numpy as np
 import trimesh
 
 from ..errors import InvalidInputError
-from . import _flux, _grid, _kernels, _trace
+from . import _flux, _grid, _inside, _kernels, _trace
 from .geometry import TriangleGeometry
 from .params import FieldLineParams, SolveParams
 from .solve import ChargeSolution
@@ -188,9 +188,14 @@ class ChargedObject:
 
     # ------------------------------------------------------------------ geometry queries
     def inside(self, points) -> np.ndarray:
-        """(n,) bool: strictly inside the closed mesh (ray parity, majority of three rays)."""
+        """(n,) bool: strictly inside the closed mesh (ray parity, majority of three rays; each ray tests the
+        triangles its grid cell lists, :mod:`._inside`)."""
         p = as_points(points)
-        return _kernels.ray_parity_inside(p, self.geometry.verts, _RAY_DIRECTIONS)
+        return _inside.inside(p, self.geometry.verts, self._ray_grid)
+
+    @cached_property
+    def _ray_grid(self) -> _inside.RayGrid:
+        return _inside.build_ray_grid(self.geometry.verts, _RAY_DIRECTIONS)
 
     def closest(self, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points (n, 3) [m], their triangle indices (n,) and distances (n,) [m]."""
