@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from ..errors import InvalidInputError
 from ._kernels import ray_hit
 
 __all__ = ["RAY_GRID_MARGIN", "RayGrid", "build_ray_grid", "inside"]
@@ -24,8 +25,11 @@ __all__ = ["RAY_GRID_MARGIN", "RayGrid", "build_ray_grid", "inside"]
 #: (1e-16 relative), far below a triangle (a 0.2 m object: 0.2 um).
 RAY_GRID_MARGIN = 1e-6
 #: Cells per grid axis: about the square root of the triangle count (a closed surface covers the plane at least
-#: twice, so a few triangles per cell), within these bounds.
+#: twice, so a few triangles per cell), within these bounds ...
 RAY_GRID_MIN_CELLS, RAY_GRID_MAX_CELLS = 1, 1024
+#: ... and halved while the triangles' cell lists would hold more than this many entries per triangle (a mesh of a
+#: few large faces beside many small ones: each large face would be listed in a great many cells).
+RAY_GRID_MAX_ITEMS_PER_TRIANGLE = 64
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -75,32 +79,39 @@ def _bin(first, last, n1, n_cells):
 
 
 def build_ray_grid(verts: np.ndarray, directions: np.ndarray) -> RayGrid:
-    """The grids of triangles ``verts (L, 3, 3)`` [m] for the rays along ``directions (k, 3)`` (unit)."""
+    """The grids of triangles ``verts (L, 3, 3)`` [m] (L >= 1) for the rays along ``directions (k, 3)`` (unit)."""
     verts = np.ascontiguousarray(verts, dtype=float)
     directions = np.ascontiguousarray(directions, dtype=float)
-    n = int(np.clip(math.ceil(math.sqrt(len(verts))), RAY_GRID_MIN_CELLS, RAY_GRID_MAX_CELLS))
-    margin = RAY_GRID_MARGIN * float(np.ptp(verts.reshape(-1, 3), axis=0).max()) if len(verts) else 0.0
-    bases, origins, inv_cells, starts, items = [], [], [], [], []
-    offset = 0
+    if not len(verts):
+        raise InvalidInputError("the inside test needs at least one triangle")
+    margin = RAY_GRID_MARGIN * float(np.ptp(verts.reshape(-1, 3), axis=0).max())
+    boxes = []
     for d in directions:
         basis = _plane_basis(d)
         proj = verts @ basis.T  # (L, 3 vertices, 2)
         lo, hi = proj.min(axis=1) - margin, proj.max(axis=1) + margin
-        origin = lo.min(axis=0) if len(verts) else np.zeros(2)
-        span = (hi.max(axis=0) - origin) if len(verts) else np.ones(2)
-        inv = n / np.maximum(span, np.finfo(float).tiny)
-        # The same rounding as the query's cell of a point (monotone in the coordinate), clipped into the grid.
-        first = np.clip(np.floor((lo - origin) * inv), 0, n - 1).astype(np.int64)
-        last = np.clip(np.floor((hi - origin) * inv), 0, n - 1).astype(np.int64)
+        boxes.append((basis, lo, hi, lo.min(axis=0), np.maximum(hi.max(axis=0) - lo.min(axis=0), margin)))
+    n = int(np.clip(math.ceil(math.sqrt(len(verts))), RAY_GRID_MIN_CELLS, RAY_GRID_MAX_CELLS))
+    while True:
+        ranges = []
+        for _, lo, hi, origin, span in boxes:
+            inv = n / span
+            # The query's rounding of a point's cell (monotone in the coordinate), clipped into the grid.
+            first = np.clip(np.floor((lo - origin) * inv), 0, n - 1).astype(np.int64)
+            last = np.clip(np.floor((hi - origin) * inv), 0, n - 1).astype(np.int64)
+            ranges.append((inv, first, last))
+        entries = sum(int(np.prod(last - first + 1, axis=1).sum()) for _, first, last in ranges)
+        if n == RAY_GRID_MIN_CELLS or entries <= RAY_GRID_MAX_ITEMS_PER_TRIANGLE * len(verts) * len(boxes):
+            break
+        n = max(RAY_GRID_MIN_CELLS, n // 2)
+    starts, items, offset = [], [], 0
+    for _, first, last in ranges:
         s, it = _bin(first, last, n, n * n)
-        bases.append(basis)
-        origins.append(origin)
-        inv_cells.append(inv)
         starts.append(s + offset)
         items.append(it)
         offset += len(it)
-    return RayGrid(directions, np.array(bases), np.array(origins), np.array(inv_cells), np.array([n, n]),
-                   np.array(starts), np.concatenate(items) if items else np.zeros(0, np.int64))
+    return RayGrid(directions, np.array([b[0] for b in boxes]), np.array([b[3] for b in boxes]),
+                   np.array([r[0] for r in ranges]), np.array([n, n]), np.array(starts), np.concatenate(items))
 
 
 @njit(parallel=True, **_JIT)

@@ -54,8 +54,7 @@ from .scene import TABLE_EXTENTS, _table_pose, planning_scene, scene_obstacle, t
 from .squeeze import SqueezeMap
 
 __all__ = ["Demonstration", "TransferPlan", "demonstrated_closing", "encode_demonstration", "executed_trajectory",
-           "load_plan",
-           "plan_transfer", "rigid_links", "scene_obstacle", "smooth_trajectory", "table_box",
+           "load_plan", "plan_transfer", "rigid_links", "scene_obstacle", "smooth_trajectory", "table_box",
            "table_obstacle"]
 
 log = logging.getLogger(__name__)
