@@ -114,6 +114,18 @@ class RobotModel:
         q = np.asarray(q, dtype=float)
         return q @ self.coupling.T + self.coupling_offset
 
+    def joint_signs(self, values, what: str) -> np.ndarray:
+        """``values`` as (n,) floats in {-1, 0, +1}, one per actuated joint (a closing direction); else
+        :class:`InvalidInputError` naming ``what``."""
+        try:
+            signs = np.array(values, dtype=float)
+        except (TypeError, ValueError):
+            signs = None
+        if signs is None or signs.shape != (self.dof,) or not np.isin(signs, (-1.0, 0.0, 1.0)).all():
+            raise InvalidInputError(f"{what} must be {self.dof} values in {{-1, 0, +1}} (one per actuated joint of "
+                                    f"{self.name}), got {values!r}")
+        return signs
+
     def check_limits(self, q, *, tol: float = 1e-9) -> None:
         """Raise :class:`InvalidInputError` naming the first actuated joint outside its limits."""
         q = np.atleast_2d(np.asarray(q, dtype=float))

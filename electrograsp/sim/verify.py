@@ -670,10 +670,7 @@ def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh
     if close_direction is None:
         direction = closing_directions(model, q_plan, hand)
     else:
-        direction = np.array(close_direction, dtype=float)
-        if direction.shape != (model.dof,) or not np.isin(direction, (-1.0, 0.0, 1.0)).all():
-            raise InvalidInputError(f"close_direction must be {model.dof} values in {{-1, 0, 1}}, "
-                                    f"got {close_direction!r}")
+        direction = model.joint_signs(close_direction, "close_direction")
     cache = Path(cache_dir) if cache_dir is not None else Path(tempfile.gettempdir()) / "electrograsp-vhacd"
     out = Path(out_dir) if out_dir is not None else None
     log.info("verify_grasp %s: %d plan samples at %.4g s, params %s", model.name, len(q_plan), dt_plan, p.to_dict())

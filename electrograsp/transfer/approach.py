@@ -405,10 +405,7 @@ def execute_grasp(model: RobotModel, q_plan: np.ndarray, obj: Obstacle, *, base_
     cm = CollisionModel(model, kin)
     closing = closing_direction(model)
     if close_direction is not None:
-        close_direction = np.asarray(close_direction, dtype=float)
-        if close_direction.shape != (model.dof,) or not np.isin(close_direction, (-1.0, 0.0, 1.0)).all():
-            raise InvalidInputError(f"close_direction must be {model.dof} values in {{-1, 0, +1}}, got "
-                                    f"{close_direction!r}")
+        close_direction = model.joint_signs(close_direction, "close_direction")
         reversed_ = close_direction * closing < 0
         closing[reversed_] = close_direction[reversed_]
     q_grasp = np.clip(q_plan[-1], model.lower, model.upper)
