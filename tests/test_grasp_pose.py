@@ -311,18 +311,19 @@ def test_a_stuck_posture_is_solved_again_with_the_hand_open_and_the_better_kept(
     rng = np.random.default_rng(3)
     start = np.clip(model.home + rng.normal(0.0, 0.3, model.dof), model.lower, model.upper)
     start[j] = home - 0.55  # in the wrong well
-    other = start.copy()
-    other[j] = home - 0.7  # the plan's two starts (AICO's and the naive one), both in the wrong well
-    stuck = solve_grasp_pose(tasks, [start, other], model.lower, model.upper, STEPS, params)
+    other, third = start.copy(), start.copy()
+    other[j], third[j] = home - 0.7, home - 0.65  # the plan's three starts (AICO's, the naive and the located one),
+    #   all in the wrong well
+    stuck = solve_grasp_pose(tasks, [start, other, third], model.lower, model.upper, STEPS, params)
     assert stuck.q[j] == pytest.approx(home - 0.6, abs=0.02) and stuck.cost > params.restart_cost
     fixed = _restart_open(stuck, tasks, model, kin, STEPS, params)
     assert fixed.q[j] == pytest.approx(home, abs=0.02)
     assert fixed.cost < stuck.cost and GRASP_STARTS[fixed.start] == "open hand"
-    assert fixed.start_costs[-1] == pytest.approx(fixed.cost) and min(fixed.start_costs[:2]) == stuck.cost
+    assert fixed.start_costs[-1] == pytest.approx(fixed.cost) and min(fixed.start_costs[:3]) == stuck.cost
     arm = arm_joints(model, kin)
     np.testing.assert_allclose(fixed.q[arm], stuck.q[arm], atol=1e-9)
     # already right: the open hand solves to the same well, no better; the posture stays
-    good = solve_grasp_pose(tasks, [np.where(np.arange(model.dof) == j, home + 0.05, start), other], model.lower,
-                            model.upper, STEPS, params)
+    good = solve_grasp_pose(tasks, [np.where(np.arange(model.dof) == j, home + 0.05, start), other, third],
+                            model.lower, model.upper, STEPS, params)
     kept = _restart_open(good, tasks, model, kin, STEPS, params)
-    assert kept.start == good.start == 0 and np.array_equal(kept.q, good.q) and len(kept.start_costs) == 3
+    assert kept.start == good.start == 0 and np.array_equal(kept.q, good.q) and len(kept.start_costs) == 4

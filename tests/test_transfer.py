@@ -24,11 +24,20 @@ from electrograsp.transfer import (
     profile,
     standing_frame,
 )
+from electrograsp.transfer.grasp_pose import GraspPoseParams
 from electrograsp.transfer.placement import BasePlacement, placement_cost
-from electrograsp.transfer.plan import _angle
+from electrograsp.transfer.plan import LOCATED_APART, _angle
 from electrograsp.transfer.scene import planning_scene
 
 T = 30  # AICO steps of the test transfers (the demos use 100)
+#: The icosphere's facets lie at most this far inside the sphere through its vertices [m] (radius 4 cm, 5120 faces:
+#: the sagitta of a 6 mm edge, 0.1 mm, with room for the field line's last step).
+SPHERE_CHORD = 5e-4
+#: The located start's fingertips reach their points within this [m]: the damped IK's residual (1.7 mm measured).
+LOCATED_REACH = 0.003
+#: ... and their (u, v) is then within this of the targets [rad] (0.02 measured: the tips' pads sit on the facets,
+#: where the baked grid's (u, v) is interpolated).
+LOCATED_UV = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -136,6 +145,10 @@ def test_a_short_transfer_reaches_the_human_coordinates_and_round_trips(demo, sp
     err = _angle(planned.uvp[-1], h[-1])
     assert np.allclose(err, plan.uv_error()[-1]) and np.median(err) < 0.12
     assert plan.aico["cost"] < plan.aico["cost_start"]
+    # on the demonstrated object the human's points have the targets' coordinates: no located start
+    grasp = plan.aico["grasp_pose"]
+    assert grasp["located_apart_rad"] < LOCATED_APART / 10 and grasp["start"] != "located"
+    assert len(grasp["start_costs"]) == 2 + (grasp["cost"] > GraspPoseParams().restart_cost)
     # The smoothed plan (the staged execution) starts at the plan's start and ends with the arm at the grasp and
     # each finger at the grasp or short of it (opened against its closing direction), within the limits.
     assert np.allclose(plan.smooth_q[0], plan.q[0], atol=1e-6)
@@ -169,6 +182,9 @@ def test_the_same_encoding_plans_onto_another_object_without_retuning(demo, sphe
     table = demo.world_from_object @ np.array([0.0, 0.0, named("sphere").bounds[0, 2], 1.0])
     assert bottom[2] == pytest.approx(table[2])  # on the same table
     assert np.median(plan.uv_error()[-1]) < 0.3
+    # on the can the sphere's fingertips have other coordinates: the grasp is solved from the located start too
+    grasp = plan.aico["grasp_pose"]
+    assert grasp["located_apart_rad"] > LOCATED_APART and len(grasp["start_costs"]) >= 3
 
 
 def test_baselines_track_what_they_map(demo, sphere_field):
@@ -222,3 +238,39 @@ def test_precision_style_puts_the_whole_uv_weight_on_the_last_step():
         assert np.all(np.diff(spread) >= 0) and spread[-1] == pytest.approx(paper.uv)
         assert np.flatnonzero(final).tolist() == [steps - 1]
         assert final.sum() == pytest.approx(precision.uv / paper.uv * spread.sum())
+
+
+def test_the_located_start_puts_the_fingertips_where_their_target_field_lines_meet_the_sphere(demo, sphere_field):
+    """The located start inverts the electric coordinates: on a sphere the field lines are radial, so the surface
+    point with coordinates (u, v) is the centre plus R (cos v cos u, cos v sin u, sin v). The SDH's fingertips go
+    there from the naive transfer's grasp (IK), and their (u, v) is then the human's."""
+    from electrograsp.transfer.baselines import naive_transfer
+    from electrograsp.transfer.plan import _located_points, _located_start
+
+    model = robots.load("lwr4_sdh")
+    kin = Kinematics(model)
+    human, _ = encode_demonstration(demo, sphere_field, T + 1)
+    pairs = point_pairs(demo.model(), model)
+    base = place_base(model, human, (demo.object_from_world() @ np.array([0, 0, 0, 1.0]))[2], pairs)
+    goal = human.select([p.human for p in pairs]).uvp[-1]
+    u, v = goal[:, 0], goal[:, 1]
+    sphere = named("sphere")
+    radius = (sphere.bounds[1, 0] - sphere.bounds[0, 0]) / 2.0
+    expected = sphere.bounds.mean(axis=0) + radius * np.column_stack([np.cos(v) * np.cos(u), np.cos(v) * np.sin(u),
+                                                                      np.sin(v)])
+    surface = _located_points(sphere_field, goal[:, :2])
+    assert np.linalg.norm(surface - expected, axis=1).max() < SPHERE_CHORD
+    q0 = naive_transfer(model, human, pairs, base)[1]
+    points = [p.robot for p in pairs]
+    q = _located_start(model, kin, surface, points, base, q0)
+    assert (q >= model.lower).all() and (q <= model.upper).all()
+
+    def tips(q):
+        return kin.points(q[None])[0][[model.point_index(n) for n in points]] @ base[:3, :3].T + base[:3, 3]
+
+    # the naive grasp is 8-29 mm off; the located one reaches the points to the IK's damping
+    assert np.linalg.norm(tips(q) - expected, axis=1).max() < LOCATED_REACH
+    assert np.linalg.norm(tips(q0) - expected, axis=1).max() > 2 * LOCATED_REACH
+    now = encode(sphere_field, model, q[None], human.t[-1:], object_from_base=base, points=points).uvp[0]
+    was = encode(sphere_field, model, q0[None], human.t[-1:], object_from_base=base, points=points).uvp[0]
+    assert _angle(now, goal).max() < LOCATED_UV and _angle(was, goal).max() > 2 * LOCATED_UV

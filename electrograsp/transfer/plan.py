@@ -7,7 +7,9 @@
 3. The robot's points take the targets of their human partners (:mod:`.correspondence`); weights from a
    :class:`~.profiles.TransferProfile`; the naive transfer (fingertips at the human's fingertip positions,
    :func:`~.baselines.fingertip_mapping`) initialises AICO.
-4. The plan is time-parametrised by ruckig within the robot's limits.
+4. The grasp posture is solved on its own (:mod:`.grasp_pose`) from AICO's end and the naive one; on another
+   object also from the located start, the robot's points where the targets' field lines meet its surface.
+5. The plan is time-parametrised by ruckig within the robot's limits.
 
 Onto another object: the same encoding (the coordinates, not the positions) is planned in the other
 object's field, unchanged: that is what makes the transfer object-independent.
@@ -32,6 +34,7 @@ from ..kinematics.model import RobotModel
 from ..planning import Aico, AicoParams, Limits, Task, smooth
 from ..planning.force_closure import ForceClosureMap
 from ..planning.maps import CollisionMap, CoordinateMap, CoverageMap, JointLimitMap, PotentialMap
+from ._ik import track
 from ._joints import finger_links, hand_joints, hand_links, moving_links, rigid_links
 from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
@@ -293,9 +296,36 @@ def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(np.einsum("...i,...i->...", unit(a), unit(b)), -1.0, 1.0))
 
 
-#: The grasp-posture solve's starts, in order: AICO's last slice, the naive transfer's, and (when both end stuck)
-#: the better one's arm posture with the hand open.
-GRASP_STARTS = ("aico", "naive", "open hand")
+#: The grasp-posture solve's starts, in order: AICO's last slice, the naive transfer's, the located one (on another
+#: object than the demonstrated one, :func:`_located_start`), and (when all end stuck) the best one's arm posture
+#: with the hand open.
+GRASP_STARTS = ("aico", "naive", "located", "open hand")
+#: The located start is solved when the human's own points, in the target object's field, miss their targets'
+#: (u, v) by more than this (median) [rad], the tolerance the transfer is held to: on the demonstrated object they
+#: have them by definition (the targets are their coordinates), so the naive transfer starts there already; on
+#: another object they do not.
+LOCATED_APART = 0.1
+
+
+def _located_points(field_, uv: np.ndarray) -> np.ndarray:
+    """Surface points (P, 3) [m] (object frame) where the field lines of the coordinates ``uv (P, 2)`` [rad] end:
+    the electric coordinates inverted in the target object's own field (``ChargedObject.from_coordinates``)."""
+    obj = field_.obj if hasattr(field_, "obj") else field_
+    return obj.from_coordinates(uv)
+
+
+def _located_start(model: RobotModel, kin: Kinematics, surface: np.ndarray, points: list[str], base: np.ndarray,
+                   q0: np.ndarray) -> np.ndarray:
+    """The posture (n,) [rad] nearest ``q0`` that puts the robot's ``points`` at ``surface (P, 3)`` [m] (object
+    frame; :func:`_located_points` of their targets), by the naive transfer's damped least squares.
+
+    On another object the naive transfer puts the fingertips where the human's were, which is nowhere near where
+    the targets are (a can for a bottle), and the solve from there and from AICO's end (held near the naive one
+    by the smoothness prior) can settle with the fingers through the object (the can's perturbed pose 0: (u, v)
+    off by 0.51 and 0.35 rad). From the located points the fingers close onto the targets from outside."""
+    idx = [model.point_index(n) for n in points]
+    return track(model, kin, kin.point_links[idx], kin.point_offsets[idx], np.asarray(surface, float)[None],
+                 np.ones(len(idx)), q0, base_pose=base)[0]
 
 
 def _restart_open(pose: GraspPose, tasks: list[Task], model: RobotModel, kin: Kinematics, steps: int,
@@ -435,17 +465,25 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     params = AicoParams(T=profile.T, max_iterations=profile.max_iterations)
     res = Aico(params, init[0], W=np.eye(model.dof) * profile.prior, tasks=tasks, init=init).solve()
     q = np.clip(res.q, model.lower, model.upper)
-    # AICO's last slice is held back by the smoothness prior: the grasp is solved on its own, from AICO's end
-    # and the naive one, and the motion blended into it (the executed reach is re-planned around it anyway).
-    pose = solve_grasp_pose(grasp_tasks, [q[-1], init[-1]], model.lower, model.upper, steps, grasp)
+    # AICO's last slice is held back by the smoothness prior: the grasp is solved on its own, from AICO's end and
+    # the naive one (and, on another object, the located one), and the motion blended into it (the executed reach
+    # is re-planned around it anyway).
+    starts, names = [q[-1], init[-1]], list(GRASP_STARTS[:2])
+    apart = float(np.median(_angle(field_.coordinates(goal.points[-1]), goal.uvp[-1])))
+    if apart > LOCATED_APART:
+        surface = _located_points(field_, goal.uvp[-1, :, :2])
+        starts.append(_located_start(model, kin, surface, robot_points, base, q[-1]))
+        names.append("located")
+    pose = solve_grasp_pose(grasp_tasks, starts, model.lower, model.upper, steps, grasp)
     if grasp.restart_cost is not None and pose.cost > grasp.restart_cost:
         pose = _restart_open(pose, grasp_tasks, model, kin, steps, grasp)
+        names.append("open hand")
     q = np.clip(blend_into(q, pose.q, grasp.blend_from), model.lower, model.upper)
     planned = encode(field_, model, q, human.t, object_from_base=base, points=robot_points)
     aico = {"cost_start": float(res.cost_history[0]), "cost": float(res.cost), "iterations": int(res.iterations),
             "stop_reason": res.stop_reason, "seconds": float(res.seconds),
             "task_costs_final": {k: float(v[-1]) for k, v in res.task_costs.items()},
-            "grasp_pose": {"cost": pose.cost, "start": GRASP_STARTS[pose.start],
+            "grasp_pose": {"cost": pose.cost, "start": names[pose.start], "located_apart_rad": apart,
                            "start_costs": list(pose.start_costs), "task_costs": pose.task_costs,
                            "seconds": pose.seconds}}
     closing = demonstrated_closing(demo, model, q[-1], mesh, base, human, kinematics=kin)
