@@ -29,6 +29,27 @@ def test_transfer_then_verify(tmp_path, capsys, monkeypatch):
     assert result["robot"] == "lwr4_sdh" and "displacement" in result and result["reason"]
 
 
+def test_transfer_onto_another_object(tmp_path, capsys, monkeypatch):
+    """The issue's contract: ``electrograsp transfer SESSION --robot lwr4_sdh --object soda_can -o plan.npz``. The
+    sphere session's grasp is planned on the can, which stands where the sphere stood; the sphere's fingertips
+    do not have their targets' coordinates in the can's field, so the grasp is also solved from the located
+    start."""
+    from electrograsp.objects import named
+    from electrograsp.transfer.plan import LOCATED_APART
+
+    monkeypatch.setenv("ELECTROGRASP_CACHE", str(tmp_path / "cache"))
+    plan_path = tmp_path / "plan.npz"
+    assert main(["transfer", str(SESSION), "--robot", "lwr4_sdh", "--object", "soda_can", "--steps", "20",
+                 "--resolution", "24", "-o", str(plan_path), "--json", "-q"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    plan = load_plan(plan_path)
+    assert summary["target"] == plan.target == "soda_can" and summary["object"] == "sphere"
+    assert np.allclose(plan.object_mesh.bounds, named("soda_can").bounds)
+    grasp = summary["aico"]["grasp_pose"]
+    assert grasp["located_apart_rad"] > LOCATED_APART and len(grasp["start_costs"]) >= 3
+    assert np.isfinite(summary["final_uv_error_median_rad"])
+
+
 def test_verify_refuses_a_file_that_is_not_a_plan(tmp_path, capsys):
     bad = tmp_path / "x.npz"
     np.savez(bad, a=np.zeros(3))
