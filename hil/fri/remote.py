@@ -538,7 +538,7 @@ class StreamRun:
             raise InvalidInputError("positions contain NaN or inf")
         self.remote = remote
         self.positions = q
-        self.plan = q
+        self._start: np.ndarray | None = None  # the KRC's setpoint at the switch: the shifted plan's first sample
         self._safety_arg = safety
         self.safety: SafetyLayer | None = safety if isinstance(safety, SafetyLayer) else None
         self.phase = Phase.IDLE
@@ -584,9 +584,19 @@ class StreamRun:
             remote.events.extend(events[self._n_events:])
             self._n_events = len(events)
             self.result = StreamResult(self._status, self._reason, remote.records(first_row), events,
-                                       self.plan_offset.copy(), remote.cycle_s or math.nan, len(self.plan))
+                                       self.plan_offset.copy(), remote.cycle_s or math.nan, len(self.positions))
             level = logging.INFO if self._status is StreamStatus.COMPLETED else logging.WARNING
             log.log(level, "FRI stream %s: %s", self._status.value, self._reason)
+
+    @property
+    def plan(self) -> np.ndarray:
+        """The positions (N, 7) [rad] as streamed: shifted onto the KRC's setpoint at the switch (built on demand;
+        the loop shifts one sample per cycle, so the switch's cycle copies nothing)."""
+        if self._start is None:
+            return self.positions
+        shifted = self.positions + self.plan_offset
+        shifted[0] = self._start
+        return shifted
 
     def _finish(self, status: StreamStatus, reason: str) -> None:
         if self._status is None:
@@ -653,7 +663,7 @@ class StreamRun:
                              f"{FriQuality(int(msr['intf']['quality'])).name} (warning {RobotWarning(warning)!r})")
             elif self.phase is Phase.STOPPING:
                 status = StreamStatus.SAFETY_HOLD if held else StreamStatus.COMPLETED
-                reason = self._hold_reason() if held else f"{len(self.plan)} samples streamed, back in MON"
+                reason = self._hold_reason() if held else f"{len(self.positions)} samples streamed, back in MON"
                 self._finish(status, reason)
             elif error:
                 self._finish(StreamStatus.INTERPOLATION_ERROR,
@@ -668,8 +678,9 @@ class StreamRun:
         # the last one we saw may or may not have arrived: the miss counter tells)
         self._missed_run = self._missed_run + gap + 1 if krc_missed > gap else gap
         i = int(round((t - self._t0) / self.remote.cycle_s))
-        self._plan_index = min(i, len(self.plan) - 1)
-        target = self.plan[self._plan_index]
+        last = len(self.positions) - 1
+        self._plan_index = k = min(i, last)
+        target = self.positions[k] + self.plan_offset if k else self._start
         if self.safety is not None:
             self.safety.exchange(t, missed=max(gap, krc_missed))
             if self._missed_run >= HISTORY_RESET_CYCLES and not self.safety.stopped:
@@ -682,7 +693,7 @@ class StreamRun:
             command, holding = target, False
         if holding and self.phase in (Phase.STREAMING, Phase.SETTLING):
             self.phase = Phase.HOLDING
-        elif self.phase is Phase.STREAMING and i >= len(self.plan) - 1:
+        elif self.phase is Phase.STREAMING and i >= last:
             self.phase = Phase.SETTLING
         elif self.phase is Phase.SETTLING:
             self._settle_left -= 1
@@ -700,16 +711,17 @@ class StreamRun:
     def _switched(self, msr, t: float) -> None:
         """First measurement in CMD: shift the plan onto the setpoint, reset the safety layer there."""
         sp = setpoint(msr)
+        # The plan moves onto the setpoint sample by sample in the loop: shifting the whole of it here (60 s at
+        # 1 ms: 3.4 MB) took 2 ms of this one cycle and cost the KRC an answer at the switch.
         self.plan_offset = sp - self.positions[0]
-        self.plan = self.positions + self.plan_offset
-        self.plan[0] = sp
+        self._start = sp
         self._t0 = t
         if self.safety is not None:
             self.safety.reset(sp, t - self.remote.cycle_s)
         self._settle_left = max(1, round(self.remote.config.settle_s / self.remote.cycle_s))
         self.phase = Phase.STREAMING
-        log.info("FRI stream: in CMD at KRC time %.3f s, %d samples (%.3f s)", t, len(self.plan),
-                 len(self.plan) * self.remote.cycle_s)
+        log.info("FRI stream: in CMD at KRC time %.3f s, %d samples (%.3f s)", t, len(self.positions),
+                 len(self.positions) * self.remote.cycle_s)
 
     def _stop_phase(self) -> None:
         self.phase = Phase.STOPPING
