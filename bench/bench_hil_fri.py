@@ -13,9 +13,9 @@ Cases: ``nominal`` 60 s (quick: 5 s); ``nominal_normal_priority`` the same witho
 the KRC's answer latency (measurement sent to answer received, what FRI's ``stat.latency`` measures)
 p50 / p99 / p99.9 / max while a stream runs (the remote answers between streams too, but plans the next
 one meanwhile), the remote's own processing time (receipt to send), missed answers (while streaming, and
-over the whole span), cycle jitter (send time minus the cycle grid, and the period), time in CMD, the
-quality histogram (per cycle, as the KRC rated it), the KRC's drop-outs (left CMD for quality) and the
-stream outcomes.
+over the whole span: the first plan is made before the first measurement, a later one between streams),
+cycle jitter (send time minus the cycle grid, and the period), time in CMD, the quality histogram (per
+cycle, as the KRC rated it), the KRC's drop-outs (left CMD for quality) and the stream outcomes.
 
 Targets (issue): no missed answer at nominal load; answer latency p99 <= 0.5 ms (nominal case).
 Other processes share the 2 cores: the numbers are as measured, noisy. ``machine_baseline`` measures the
@@ -28,6 +28,7 @@ from __future__ import annotations
 import gc
 import importlib.util
 import logging
+import math
 import multiprocessing as mp
 import os
 import sys
@@ -85,7 +86,7 @@ def _plan(model, start: np.ndarray, seconds: float) -> np.ndarray:
     knots = [start, start + d]
     lim = Limits.from_model(model, scale=PLAN_SCALE)
     one = smooth(np.array(knots), lim, cycle=CYCLE_S)
-    legs = max(1, int(seconds / one.duration))
+    legs = max(1, math.ceil(seconds / one.duration))  # at least ``seconds``: the case ends with its stream
     knots = [start + (k % 2) * d for k in range(legs + 1)]
     return smooth(np.array(knots), lim, cycle=CYCLE_S, knot_velocity="zero").q
 
@@ -123,16 +124,24 @@ def _case(name: str, seconds: float, *, realtime: bool, faults: dict | None = No
         windows: list[tuple[float, float]] = []
         statuses: list[str] = []
         try:
+            # The first plan is made before the KRC's first measurement, from the pose it starts at: planning takes
+            # ~0.2 s, and a remote planning between measurements answers none of them (as a dry run streams a
+            # plan it loaded). Later streams start where an earlier one left the arm, and plan there.
+            start = np.array(kcfg.initial if kcfg.initial is not None else model.home)
+            plan = _plan(model, start, lead + seconds)
+            gc.collect()  # a full collection takes ~0.1 s: before the KRC's first measurement, not after it
+            gc.freeze()
             remote.connect()
             t_first = remote.records()["t_recv"][0]
             t_begin = t_first + lead  # the measured span starts here (faults begin with it)
             t_end = time.perf_counter() + lead + seconds
-            gc.collect()
-            gc.freeze()
             while (remaining := t_end - time.perf_counter()) > 0.5:
                 sp = remote.connect(timeout=1.0).setpoint
+                if plan is None or np.abs(plan[0] - sp).max() > rcfg.plan_start_tolerance_rad:
+                    plan = _plan(model, sp, remaining - 0.3)
                 t_stream = time.perf_counter()
-                res = remote.stream(_plan(model, sp, remaining - 0.3))
+                res = remote.stream(plan)
+                plan = None
                 statuses.append(res.status.value)
                 if res.status is StreamStatus.INTERPOLATION_ERROR:
                     log.warning("%s: the KRC raised an error (%s); the case ends here", name, res.reason)

@@ -88,6 +88,9 @@ from .packets import (
 )
 from .records import RECORD_DTYPE, RecordLog, save_records
 
+#: The cycle [s] of the safety layer built to warm its kernel up (any: the kernel compiles for the array types).
+WARM_UP_CYCLE_S = 0.001
+
 __all__ = [
     "PLAN_START_TOLERANCE",
     "SEQ_RESYNC_PACKETS",
@@ -273,6 +276,10 @@ class FriRemote:
         self.model = robots.load(self.config.robot)
         if self.model.dof != N_JOINTS:
             raise ConfigError(f"FRI drives {N_JOINTS} joints; robot {self.config.robot!r} has {self.model.dof}")
+        # A stream builds its safety layer between the KRC's first two measurements: its check kernel is compiled
+        # (or loaded from numba's cache, ~0.1 s) here, once, so that this costs the KRC no answers then.
+        SafetyLayer(SafetyLimits.from_model(self.model, WARM_UP_CYCLE_S, scale=self.config.safety_scale),
+                    self.config.watchdog)
         self._capture_arg = capture
         self.capture: CaptureWriter | None = None
         self._sock: socket.socket | None = None
