@@ -13,13 +13,18 @@ from electrograsp.transfer import load_plan
 SESSION = Path(__file__).resolve().parents[1] / "eg" / "data" / "sessions" / "sphere_two_finger"
 
 
-def test_transfer_then_verify(tmp_path, capsys, monkeypatch):
+def _transfer(tmp_path, capsys, monkeypatch, *options: str):
+    """``electrograsp transfer SESSION --robot lwr4_sdh OPTIONS`` on a short, coarse plan (a fresh cache):
+    (the plan file's path, its JSON summary, the plan loaded)."""
     monkeypatch.setenv("ELECTROGRASP_CACHE", str(tmp_path / "cache"))
     plan_path = tmp_path / "plan.npz"
-    assert main(["transfer", str(SESSION), "--robot", "lwr4_sdh", "--profile", "two_finger", "--steps", "20",
-                 "--resolution", "24", "-o", str(plan_path), "--json", "-q"]) == 0
-    summary = json.loads(capsys.readouterr().out)
-    plan = load_plan(plan_path)
+    assert main(["transfer", str(SESSION), "--robot", "lwr4_sdh", *options, "--steps", "20", "--resolution", "24",
+                 "-o", str(plan_path), "--json", "-q"]) == 0
+    return plan_path, json.loads(capsys.readouterr().out), load_plan(plan_path)
+
+
+def test_transfer_then_verify(tmp_path, capsys, monkeypatch):
+    plan_path, summary, plan = _transfer(tmp_path, capsys, monkeypatch, "--profile", "two_finger")
     assert summary["robot"] == "lwr4_sdh" and plan.q.shape == (21, 14)
     assert plan.object_mesh is not None and plan.smooth_q is not None
     assert np.isfinite(summary["final_uv_error_median_rad"])
@@ -37,12 +42,7 @@ def test_transfer_onto_another_object(tmp_path, capsys, monkeypatch):
     from electrograsp.objects import named
     from electrograsp.transfer.plan import LOCATED_APART
 
-    monkeypatch.setenv("ELECTROGRASP_CACHE", str(tmp_path / "cache"))
-    plan_path = tmp_path / "plan.npz"
-    assert main(["transfer", str(SESSION), "--robot", "lwr4_sdh", "--object", "soda_can", "--steps", "20",
-                 "--resolution", "24", "-o", str(plan_path), "--json", "-q"]) == 0
-    summary = json.loads(capsys.readouterr().out)
-    plan = load_plan(plan_path)
+    _, summary, plan = _transfer(tmp_path, capsys, monkeypatch, "--object", "soda_can")
     assert summary["target"] == plan.target == "soda_can" and summary["object"] == "sphere"
     assert np.allclose(plan.object_mesh.bounds, named("soda_can").bounds)
     grasp = summary["aico"]["grasp_pose"]
