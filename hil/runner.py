@@ -165,6 +165,20 @@ class _Hand:
             log.error("hand streaming failed: %s", self.failed)
 
 
+def _cli_float(x: float) -> str:
+    """``x`` exactly, in positional notation: argparse takes "-1e-17" for an option, not a negative number (a plan
+    starting at A7 = -1e-17 rad left the mock KRC process dead and the remote waiting)."""
+    return np.format_float_positional(float(x), unique=True, trim="-")
+
+
+def _process_failure(proc) -> str:
+    """'' while ``proc`` runs or after it ended well; else its exit status and the last line it wrote to stderr."""
+    if proc is None or proc.poll() in (None, 0):
+        return ""
+    lines = proc.stderr.read().decode(errors="replace").strip().splitlines() if proc.stderr else []
+    return f"the mock KRC process exited with status {proc.returncode}" + (f": {lines[-1]}" if lines else "")
+
+
 @contextlib.contextmanager
 def _krc_process(address: tuple[str, int], config: DryRunConfig, initial: np.ndarray, duration_s: float):
     """``electrograsp hil mock-lwr4`` in a child process for the run's length; terminated on every path."""
@@ -174,7 +188,7 @@ def _krc_process(address: tuple[str, int], config: DryRunConfig, initial: np.nda
     cmd = [sys.executable, "-m", "hil.cli", "mock-lwr4", "--remote", f"{address[0]}:{address[1]}",
            "--cycle-ms", f"{1e3 * config.cycle_s:g}", "--handshake", config.handshake,
            "--duration", f"{duration_s:.1f}", "--wait-quality", config.mock_wait_quality,
-           "--initial", *[f"{x:.12g}" for x in initial]]
+           "--initial", *[_cli_float(x) for x in initial]]
     if config.fri_faults.get("loss"):
         cmd += ["--loss", str(config.fri_faults["loss"])]
     log.info("mock KRC process: %s", " ".join(cmd))
@@ -272,6 +286,7 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
             remote.estop(f"hand: {hand.failed}")
 
     t_start = time.perf_counter()
+    krc_proc = None
     with contextlib.ExitStack() as stack:
         stack.enter_context(responsive_interpreter())
         dev, order = stack.enter_context(_hand_devices(config, model, kind, hand_joints, hand_q[0], out))
@@ -290,7 +305,8 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
         if config.mock:
             if config.mock_process:
                 # The robot is another machine: a process of its own keeps the two loops off one GIL.
-                stack.enter_context(_krc_process(remote.address, config, arm[0], len(arm) * config.cycle_s + 30.0))
+                krc_proc = stack.enter_context(_krc_process(remote.address, config, arm[0],
+                                                            len(arm) * config.cycle_s + 30.0))
             else:
                 faults = LinkFaults(**config.fri_faults) if config.fri_faults else LinkFaults()
                 stack.enter_context(MockKrc(KrcConfig(remote=remote.address, cycle_s=config.cycle_s,
@@ -300,6 +316,7 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
         worker.start()
         try:
             result = remote.stream(arm, on_cycle=on_cycle)
+            krc_failed = _process_failure(krc_proc)
         finally:
             hand.stop.set()
             hand.start.set()
@@ -345,7 +362,10 @@ def dry_run(plan_path: str | Path, out: str | Path, config: DryRunConfig = DryRu
     files = {"fri_records": str(out / "fri_records.npz"), "fri_pcap": str(out / "fri.pcap"),
              "hand_blf": str(out / "hand.blf"), "hand": str(out / "hand.npz"), "plot": str(out / "report.png")}
     ok = result.ok and hand.failed is None
-    report = DryRunReport(ok, str(result.status), result.reason, hand.failed is None, hand.failed or "", stats, files)
+    reason = f"{result.reason}; {krc_failed}" if krc_failed else result.reason
+    if krc_failed:
+        log.error("dry run: %s", krc_failed)
+    report = DryRunReport(ok, str(result.status), reason, hand.failed is None, hand.failed or "", stats, files)
     atomic_write_bytes(out / "report.json", json.dumps(report.to_dict(), indent=1, default=str).encode())
     _plot(out / "report.png", latency, recs, err, ht, hand_err, config.cycle_s)
     return report

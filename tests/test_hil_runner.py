@@ -6,6 +6,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from electrograsp import robots
 from electrograsp.cli import main
@@ -122,3 +124,35 @@ def test_a_hand_that_stops_answering_holds_the_arm(plan_file, tmp_path, monkeypa
     rec = load_records(tmp_path / "fri_records.npz")[0]
     step = np.abs(np.diff(rec["commanded"], axis=0)).max()
     assert step <= robots.load("kuka_lwr4").velocity.max() * CYCLE_S * 1.05
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(min_value=-3.2, max_value=3.2, allow_nan=False, allow_subnormal=True), min_size=7,
+                max_size=7))
+def test_the_mock_krc_process_gets_the_plans_start_exactly(initial):
+    """The dry run starts ``electrograsp hil mock-lwr4 --initial Q...`` at the plan's first arm posture. Written in
+    exponent form, a tiny negative joint value (a plan's A7 = -9.955e-18 rad) reads to argparse as an option: the
+    child died and the remote waited for it. Every value goes through the command line exactly."""
+    from electrograsp.cli import build_parser
+    from hil.runner import _cli_float
+
+    argv = ["hil", "mock-lwr4", "--remote", "127.0.0.1:49938", "--initial", *[_cli_float(x) for x in initial]]
+    assert build_parser().parse_args(argv).initial == [float(x) for x in initial]
+
+
+def test_a_mock_krc_process_that_died_is_named_in_the_failure():
+    """A child that exited with an error is reported with its status and its last line on stderr; a running or
+    cleanly ended one is not."""
+    import subprocess
+    import sys
+
+    from hil.runner import _process_failure
+
+    assert _process_failure(None) == ""
+    dead = subprocess.Popen([sys.executable, "-c", "import sys; sys.exit('error: bad --initial')"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    dead.wait(timeout=30)
+    assert _process_failure(dead) == "the mock KRC process exited with status 1: error: bad --initial"
+    fine = subprocess.Popen([sys.executable, "-c", "pass"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    fine.wait(timeout=30)
+    assert _process_failure(fine) == ""
