@@ -245,7 +245,7 @@ def test_the_located_start_puts_the_fingertips_where_their_target_field_lines_me
     point with coordinates (u, v) is the centre plus R (cos v cos u, cos v sin u, sin v). The SDH's fingertips go
     there from the naive transfer's grasp (IK), and their (u, v) is then the human's."""
     from electrograsp.transfer.baselines import naive_transfer
-    from electrograsp.transfer.plan import _located_points, _located_start
+    from electrograsp.transfer.plan import _located_start
 
     model = robots.load("lwr4_sdh")
     kin = Kinematics(model)
@@ -258,7 +258,7 @@ def test_the_located_start_puts_the_fingertips_where_their_target_field_lines_me
     radius = (sphere.bounds[1, 0] - sphere.bounds[0, 0]) / 2.0
     expected = sphere.bounds.mean(axis=0) + radius * np.column_stack([np.cos(v) * np.cos(u), np.cos(v) * np.sin(u),
                                                                       np.sin(v)])
-    surface = _located_points(sphere_field, goal[:, :2])
+    surface = sphere_field.obj.from_coordinates(goal[:, :2])
     assert np.linalg.norm(surface - expected, axis=1).max() < SPHERE_CHORD
     q0 = naive_transfer(model, human, pairs, base)[1]
     points = [p.robot for p in pairs]

@@ -307,17 +307,11 @@ GRASP_STARTS = ("aico", "naive", "located", "open hand")
 LOCATED_APART = 0.1
 
 
-def _located_points(field_, uv: np.ndarray) -> np.ndarray:
-    """Surface points (P, 3) [m] (object frame) where the field lines of the coordinates ``uv (P, 2)`` [rad] end:
-    the electric coordinates inverted in the target object's own field (``ChargedObject.from_coordinates``)."""
-    obj = field_.obj if hasattr(field_, "obj") else field_
-    return obj.from_coordinates(uv)
-
-
 def _located_start(model: RobotModel, kin: Kinematics, surface: np.ndarray, points: list[str], base: np.ndarray,
                    q0: np.ndarray) -> np.ndarray:
     """The posture (n,) [rad] nearest ``q0`` that puts the robot's ``points`` at ``surface (P, 3)`` [m] (object
-    frame; :func:`_located_points` of their targets), by the naive transfer's damped least squares.
+    frame: where the field lines of their targets end, ``ChargedObject.from_coordinates``), by the naive transfer's
+    damped least squares.
 
     On another object the naive transfer puts the fingertips where the human's were, which is nowhere near where
     the targets are (a can for a bottle), and the solve from there and from AICO's end (held near the naive one
@@ -372,7 +366,8 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     elif len(human.t) != steps:
         raise InvalidInputError(f"the given encoding has {len(human.t)} slices, the profile plans {steps}")
     pairs = point_pairs(demo.model(), model, profile.kinds)
-    mesh = object_mesh if object_mesh is not None else field_.obj.mesh if hasattr(field_, "obj") else field_.mesh
+    charged = getattr(field_, "obj", field_)  # a BakedField's ChargedObject, or the ChargedObject itself
+    mesh = object_mesh if object_mesh is not None else charged.mesh
     # The grasped object stands on the table: its lowest point is the table top (object frame).
     table = float(np.asarray(mesh.bounds)[0, 2])
     world = demo.world_from_object if world_from_object is None else np.asarray(world_from_object, float)
@@ -471,7 +466,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     starts, names = [q[-1], init[-1]], list(GRASP_STARTS[:2])
     apart = float(np.median(_angle(field_.coordinates(goal.points[-1]), goal.uvp[-1])))
     if apart > LOCATED_APART:
-        surface = _located_points(field_, goal.uvp[-1, :, :2])
+        surface = charged.from_coordinates(goal.uvp[-1, :, :2])  # the coordinates inverted in this field
         starts.append(_located_start(model, kin, surface, robot_points, base, q[-1]))
         names.append("located")
     pose = solve_grasp_pose(grasp_tasks, starts, model.lower, model.upper, steps, grasp)
