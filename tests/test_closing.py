@@ -2,14 +2,15 @@
 face's tilt), none whose human partner did not touch the object (each joint held exactly when every tip it
 moves holds, the tips a joint moves found by finite differences of the forward kinematics); a finger off the
 object closes towards it (its tip's motion under its own joints, by finite differences, against the exact
-normal of a sphere beside it)."""
+normal of a sphere beside it); a finger whose closing goes steeply down closes the part of its own joints that
+goes most into the object (every part's tip motion by finite differences, against the exact normal)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import assume, given, settings
+from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 from electrograsp import robots
@@ -31,6 +32,8 @@ from electrograsp.transfer.closing import (
     AIM_REACH,
     AIM_STEPS,
     CONTACT_POTENTIAL,
+    MAX_OWN_JOINTS,
+    NORMAL_FROM_OFFSET,
     RESTING_ANGLE_DEG,
 )
 
@@ -51,6 +54,9 @@ SPHERE_R, SPHERE_SUBDIV = 0.01, 4
 MESH_TOLERANCE = 0.0015
 #: A sphere within acos(this) of the tip's motion, or of its opposite, is clearly ahead or behind.
 CLEARLY = 0.9
+#: Cosines this close to a decision's edge (the down rule's 45 deg, which part goes most into the sphere) are left
+#: out: the mesh's normals are within a few degrees of the exact ones, the edge is not the test.
+COS_MARGIN = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -247,10 +253,10 @@ def test_a_finger_off_the_object_closes_the_way_that_reaches_it(metamorphic, whi
     assume(abs(margin) > MESH_TOLERANCE)
     ball = trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIV, radius=SPHERE_R)
     ball.apply_translation(centre)
-    # "up" along w: the sphere's face under the tip points away from it, so this tip never rests
-    got = grasp_closing(model, q, ball, np.eye(4), up=w, kinematics=kin)
-    assert np.array_equal(got[own], -kinematic[own] if margin > 0 else kinematic[own])
     v = _tip_motion(model, kin, q, which, own, kinematic)
+    # "up" across both the sphere's direction and the tip's motion: the tip neither rests nor closes downwards
+    got = grasp_closing(model, q, ball, np.eye(4), up=_across(w, v), kinematics=kin)
+    assert np.array_equal(got[own], -kinematic[own] if margin > 0 else kinematic[own])
     if mid and v @ w < -CLEARLY * np.linalg.norm(v):  # clearly behind, and room to extend: it turns
         assert np.array_equal(got[own], -kinematic[own])
 
@@ -269,5 +275,75 @@ def test_a_tip_at_the_surface_keeps_its_closing(metamorphic):
     for gap, turned in ((0.5 * AIM_GAP, False), (2 * AIM_GAP, True), (AIM_REACH + 0.005, False)):
         ball = trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIV, radius=SPHERE_R)
         ball.apply_translation(tip + (gap + SPHERE_R) * behind)
-        got = grasp_closing(model, q, ball, np.eye(4), up=behind, kinematics=kin)
+        got = grasp_closing(model, q, ball, np.eye(4), up=_across(behind, behind), kinematics=kin)
         assert np.array_equal(got[own], -kinematic[own] if turned else kinematic[own]), gap
+
+
+def _across(a, b):
+    """A unit vector perpendicular to both ``a`` and ``b`` (to ``a`` alone where they are parallel)."""
+    c = np.cross(a, b)
+    if np.linalg.norm(c) < 1e-6 * np.linalg.norm(a) * max(np.linalg.norm(b), 1e-12):
+        c = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 * np.linalg.norm(a) else [0.0, 1.0, 0.0])
+    return c / np.linalg.norm(c)
+
+
+@settings(max_examples=40, deadline=None)
+@given(which=st.sampled_from(("thumb_tip", "index_tip", "little_tip")),
+       side=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).filter(lambda w: np.linalg.norm(w) > 0.1),
+       gap=st.floats(NORMAL_FROM_OFFSET + 0.0005, AIM_GAP - 0.0005), bent=st.floats(0.2, 0.8),
+       tilt=st.floats(0.0, RESTING_ANGLE_DEG - 5.0), hint=st.integers(0, 14))
+def test_a_finger_closing_steeply_down_closes_the_part_of_its_joints_that_goes_into_the_object(
+        metamorphic, which, side, gap, bent, tilt, hint):
+    """The table's "up" within 40 deg of against the tip's closing motion (the closing goes steeply down; tilted
+    towards one part of its joints' motion, so that some parts may not), and a sphere touching the tip (within
+    AIM_GAP: the aim rule leaves it) from any side, mostly on the side that part turns to: the finger's own joints
+    close exactly the part of them whose tip motion (with the joints it shares, the little's palm fold) goes most
+    into the sphere, among the parts not within 45 deg of straight down; the rest of them hold, all of them where
+    no such part approaches the sphere. (The fingers beside it, as near the sphere, follow the same rules.)"""
+    model, kin, _ = metamorphic
+    q = model.lower + bent * (model.upper - model.lower)  # the hand part closed: its joints' motions differ
+    kinematic = closing_direction(model)
+    own = _own_joints(model, kin, q, which)
+    assert 1 <= len(own) <= MAX_OWN_JOINTS
+    every = list(range(model.dof))
+
+    def motion(part):  # the tip's motion when its own joints close only ``part``
+        return _tip_motion(model, kin, q, which, [j for j in every if j not in own or j in part], kinematic)
+
+    v = motion(own)
+    v = v / np.linalg.norm(v)
+    mask = hint % (2 ** len(own) - 1) + 1
+    hinted = motion([j for b, j in enumerate(own) if mask >> b & 1])
+    away = hinted - (hinted @ v) * v
+    away = away / np.linalg.norm(away) if np.linalg.norm(away) > FD_MOVED else _across(v, v)
+    up = -np.cos(np.radians(tilt)) * v + np.sin(np.radians(tilt)) * away
+    # the sphere on any side, mostly beside the closing, where the hinted part's motion turns from it
+    w = np.asarray(side) / np.linalg.norm(side) + 1.5 * away
+    assume(np.linalg.norm(w) > 0.1)
+    w = w / np.linalg.norm(w)
+    cos45 = np.cos(np.radians(RESTING_ANGLE_DEG))
+    assume(w @ -up < cos45 - COS_MARGIN)  # the tip does not rest on the sphere (its outward normal -w is not up)
+    parts, into, edge = [[]], [0.0], [False]  # no part (all hold) stands at 0
+    for mask in range(1, 2 ** len(own)):
+        part = [j for b, j in enumerate(own) if mask >> b & 1]
+        u = motion(part)
+        if np.linalg.norm(u) < FD_MOVED:
+            continue
+        u = u / np.linalg.norm(u)
+        if u @ up < -cos45 - COS_MARGIN:
+            continue  # this part goes down too
+        parts.append(part)
+        into.append(float(u @ w))  # into the sphere: along w, from the tip towards its centre
+        edge.append(bool(u @ up < -cos45 + COS_MARGIN))  # too near 45 deg to tell
+    ranked = np.argsort(into)[::-1]
+    clear = [k for k in ranked if not edge[k]]
+    assume(ranked[0] == clear[0])  # the best part is clearly not going down (the ones near the edge lose)...
+    assume(len(clear) == 1 or into[clear[0]] - into[clear[1]] > COS_MARGIN)  # ... and clearly the best
+    best = parts[clear[0]]
+    tip = kin.points(q)[0][model.point_index(which)]
+    ball = trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIV, radius=SPHERE_R)
+    ball.apply_translation(tip + (gap + SPHERE_R) * w)
+    got = grasp_closing(model, q, ball, np.eye(4), up=up, kinematics=kin)
+    event(f"{which}: closes {len(best)} of its {len(own)} own joints")
+    expect = np.where(np.isin(own, best), kinematic[own], 0.0)
+    assert np.array_equal(got[own], expect), (which, [model.actuated[j] for j in best])

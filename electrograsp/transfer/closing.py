@@ -16,7 +16,11 @@ Every other finger closes, the way that brings its tip to the object: a finger w
 (:data:`AIM_GAP` to :data:`AIM_REACH` from it) and which its own joints' closing would move away from it (a
 thumb wrapped past a thin neck, whose flexing swings its tip out behind the neck) closes the other way,
 extending onto the object, where that way comes nearer it; without it nothing opposes the fingers, and the
-grasp holds with one link or none.
+grasp holds with one link or none. A closing finger whose tip would go down (its closing motion within
+:data:`RESTING_ANGLE_DEG` of straight down: a thumb whose flexion plane stands upright beside a bottle's head)
+would press the object onto the table, the way a finger resting on top does, and tip it over as it slides: it
+closes only the part of its own joints that moves its tip most into the object without going down that steeply
+(a metamorphic thumb's palm fold, not its flexion), and holds where no such part brings the tip nearer.
 
 The first rule reads the demonstration's electric coordinates (unchanged when the
 grasp moves to another object), the second the robot's grasp posture and the object: both serve the
@@ -41,8 +45,8 @@ from .encode import Encoding
 
 log = logging.getLogger(__name__)
 
-__all__ = ["AIM_GAP", "AIM_REACH", "CONTACT_POTENTIAL", "RESTING_ANGLE_DEG", "grasp_closing", "human_touches",
-           "resting_tips"]
+__all__ = ["AIM_GAP", "AIM_REACH", "CONTACT_POTENTIAL", "MAX_OWN_JOINTS", "RESTING_ANGLE_DEG", "grasp_closing",
+           "human_touches", "resting_tips"]
 
 #: A tip whose nearest surface faces up within this angle rests on top of the object [deg]: 45 deg is where
 #: the push along the inward normal has as much downward as sideways component.
@@ -69,6 +73,9 @@ AIM_REACH = 0.03
 AIM_RANGE, AIM_STEPS = 0.5, 10
 #: ... and by how much nearer [m] the other way must come for the finger to turn.
 AIM_MARGIN = 0.001
+#: A finger with more own joints than this is not searched for the part of them that closes without going down
+#: (2^k - 1 parts; a hand finger has 2-4).
+MAX_OWN_JOINTS = 6
 
 
 def human_touches(human: Encoding, pair: PointPair) -> bool:
@@ -192,5 +199,43 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
         if back + AIM_MARGIN < min(ahead, gap[k]):  # the closing leaves the object; the other way reaches it
             out[own] = -out[own]
             turned.append(name)
-    log.debug("grasp_closing %s: tips holding %s, closing the other way %s", model.name, held, turned)
+    rot = np.asarray(object_from_base, dtype=float)[:3, :3]  # the Jacobians are in the base frame
+    kept = _not_down(model, out, names, hold, moved, np.einsum("ab,kbn->kan", rot, jac[0]), outward, gap, up)
+    log.debug("grasp_closing %s: tips holding %s, closing the other way %s, closing part of their joints %s",
+              model.name, held, turned, kept)
     return out
+
+
+def _not_down(model: RobotModel, out: np.ndarray, names: list[str], hold: np.ndarray, moved: np.ndarray,
+              jac: np.ndarray, outward: np.ndarray, gap: np.ndarray, up: np.ndarray) -> dict[str, list[str]]:
+    """The down rule (module docstring), in place on ``out``: each closing fingertip within AIM_REACH of the
+    object whose closing motion ``jac out`` (``jac (tips, 3, n)`` in the object frame, like ``outward (tips, 3)``
+    and ``up (3,)``) points within RESTING_ANGLE_DEG of down closes the part of its own joints (those that move
+    no other tip) whose motion, with the closing joints it shares, goes most into the object without going down
+    that steeply; with no part that approaches the object, its own joints hold. Returns {tip: the joints it
+    closes} for the tips it changed."""
+    cos_limit = np.cos(np.radians(RESTING_ANGLE_DEG))
+
+    def steeply_down(v: np.ndarray) -> bool:
+        return bool(v @ up < -cos_limit * np.linalg.norm(v))
+
+    kept = {}
+    for k, name in enumerate(names):
+        own = [j for j in np.flatnonzero(out) if moved[k, j] and moved[:, j].sum() == 1]
+        if (hold[k] or not own or not gap[k] < AIM_REACH or len(own) > MAX_OWN_JOINTS
+                or not steeply_down(jac[k] @ out)):
+            continue
+        shared = jac[k] @ out - jac[k][:, own] @ out[own]  # the closing joints it shares (a palm fold) move on
+        best, best_into = [], 0.0
+        for mask in range(1, 2 ** len(own)):
+            part = [j for b, j in enumerate(own) if mask >> b & 1]
+            v = shared + jac[k][:, part] @ out[part]
+            speed = float(np.linalg.norm(v))
+            if not speed > MOVES_TIP or steeply_down(v):
+                continue
+            into = -float(v @ outward[k]) / speed
+            if into > best_into:
+                best, best_into = part, into
+        out[[j for j in own if j not in best]] = 0.0
+        kept[name] = [model.actuated[j] for j in best]
+    return kept
