@@ -9,15 +9,16 @@ export NUMBA_CACHE_DIR ?= $(CURDIR)/.cache/numba
 export ELECTROGRASP_CACHE ?= $(CURDIR)/.cache/electrograsp
 export MPLBACKEND = Agg
 
-.PHONY: help install test demo bench benchquick lint data clean
+.PHONY: help install test demo bench benchquick lint data lock clean
 
 help:  ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-8s %s\n", $$1, $$2}'
 
-$(STAMP): setup.cfg pyproject.toml
+# constraints.txt pins every dependency to the versions the measured numbers were taken with (make lock).
+$(STAMP): setup.cfg pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
 install: $(STAMP)  ## create .venv and install the package (editable) with its test extras
@@ -29,7 +30,7 @@ demo: $(STAMP)  ## run the main job on bundled data, headless; results in out/
 	$(VENV)/bin/electrograsp demo -o out
 
 bench: $(STAMP)  ## run the benchmarks (with bempp-cl and pinocchio as peers); JSON results in out/bench/
-	$(PY) -m pip install --quiet 'bempp-cl==0.4.2' 'pin==4.0.0' 'crocoddyl==3.2.1' || echo "a peer is unavailable: its comparison is skipped"
+	$(PY) -m pip install --quiet -c constraints.txt 'bempp-cl==0.4.2' 'pin==4.0.0' 'crocoddyl==3.2.1' || echo "a peer is unavailable: its comparison is skipped"
 	$(PY) bench/run.py -o out/bench
 
 benchquick: $(STAMP)  ## benchmark smoke run (about 30 s, no peers); JSON results in out/bench-quick/
@@ -40,6 +41,10 @@ data: $(STAMP)  ## regenerate the bundled sample captures and sessions in eg/dat
 
 lint: $(STAMP)  ## ruff over the whole tree
 	$(VENV)/bin/ruff check .
+
+lock: $(STAMP)  ## re-pin constraints.txt to the venv's versions (after upgrading them on purpose; re-measure)
+	{ sed -n '/^#/p' constraints.txt; $(PY) -m pip freeze --exclude-editable; } > constraints.txt.tmp
+	mv constraints.txt.tmp constraints.txt
 
 clean:  ## remove caches and outputs (keeps .venv)
 	rm -rf out .cache .pytest_cache .hypothesis
