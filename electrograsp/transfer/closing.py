@@ -161,7 +161,10 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
     every finger, all close (a grasp that closes nothing cannot hold), with a warning. A closing finger whose
     tip is :data:`AIM_GAP` to :data:`AIM_REACH` off the object has its own joints (the ones that move no other
     tip) reversed (-1 for +1) where, followed :data:`AIM_RANGE` each way, the other way brings the tip nearer
-    the object than its start and than the closing's own way, by :data:`AIM_MARGIN`."""
+    the object than its start and than the closing's own way, by :data:`AIM_MARGIN`. A closing finger within
+    :data:`AIM_REACH` of the object whose tip the closing carries within :data:`RESTING_ANGLE_DEG` of straight
+    down closes only the part of its own joints that moves the tip most into the object without going down that
+    steeply (0 on the rest of them; on all of them where no part approaches the object)."""
     kin = kinematics if kinematics is not None else Kinematics(model)
     up = _checked(model, q, up)
     q = np.asarray(q, dtype=float)
@@ -203,6 +206,9 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
     kept = _not_down(model, out, names, hold, moved, np.einsum("ab,kbn->kan", rot, jac[0]), outward, gap, up)
     log.debug("grasp_closing %s: tips holding %s, closing the other way %s, closing part of their joints %s",
               model.name, held, turned, kept)
+    if not out.any():  # every closing finger would only press the object down: say so (the grasp cannot hold)
+        log.warning("grasp_closing %s: every closing finger's tip would go steeply down (%s); nothing closes",
+                    model.name, sorted(kept))
     return out
 
 
