@@ -20,7 +20,7 @@ grasp holds with one link or none. A closing finger whose tip would go down (its
 :data:`RESTING_ANGLE_DEG` of straight down: a thumb whose flexion plane stands upright beside a bottle's head)
 would press the object onto the table, the way a finger resting on top does, and tip it over as it slides: it
 closes only the part of its own joints that moves its tip most into the object without going down that steeply
-(a metamorphic thumb's palm fold, not its flexion), and holds where no such part brings the tip nearer.
+(a Metamorphic thumb's palm fold, not its flexion), and holds where no such part brings the tip nearer.
 
 The first rule reads the demonstration's electric coordinates (unchanged when the
 grasp moves to another object), the second the robot's grasp posture and the object: both serve the
