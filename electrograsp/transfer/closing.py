@@ -192,7 +192,7 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
         return direction
     turned = []
     for k, name in enumerate(names):
-        own = [j for j in np.flatnonzero(out) if moved[k, j] and moved[:, j].sum() == 1]
+        own = _own_joints(out, moved, k)
         if hold[k] or not own or not AIM_GAP < gap[k] < AIM_REACH:
             continue
         step = np.zeros(model.dof)
@@ -212,6 +212,12 @@ def grasp_closing(model: RobotModel, q: np.ndarray, object_mesh: trimesh.Trimesh
     return out
 
 
+def _own_joints(out: np.ndarray, moved: np.ndarray, k: int) -> list[int]:
+    """The closing joints (``out`` non-zero) that move tip ``k`` and no other (``moved (tips, n)``): its finger's
+    own, as against a palm fold it shares."""
+    return [j for j in np.flatnonzero(out) if moved[k, j] and moved[:, j].sum() == 1]
+
+
 def _not_down(model: RobotModel, out: np.ndarray, names: list[str], hold: np.ndarray, moved: np.ndarray,
               jac: np.ndarray, outward: np.ndarray, gap: np.ndarray, up: np.ndarray) -> dict[str, list[str]]:
     """The down rule (module docstring), in place on ``out``: each closing fingertip within AIM_REACH of the
@@ -227,7 +233,7 @@ def _not_down(model: RobotModel, out: np.ndarray, names: list[str], hold: np.nda
 
     kept = {}
     for k, name in enumerate(names):
-        own = [j for j in np.flatnonzero(out) if moved[k, j] and moved[:, j].sum() == 1]
+        own = _own_joints(out, moved, k)
         if (hold[k] or not own or not gap[k] < AIM_REACH or len(own) > MAX_OWN_JOINTS
                 or not steeply_down(jac[k] @ out)):
             continue
