@@ -310,10 +310,13 @@ def test_a_finger_closing_steeply_down_closes_the_part_of_its_joints_that_goes_i
     def motion(part):  # the tip's motion when its own joints close only ``part``
         return _tip_motion(model, kin, q, which, [j for j in every if j not in own or j in part], kinematic)
 
+    def part_of(mask):  # the own joints whose bits ``mask`` sets
+        return [j for b, j in enumerate(own) if mask >> b & 1]
+
     v = motion(own)
     v = v / np.linalg.norm(v)
     mask = hint % (2 ** len(own) - 1) + 1
-    hinted = motion([j for b, j in enumerate(own) if mask >> b & 1])
+    hinted = motion(part_of(mask))
     away = hinted - (hinted @ v) * v
     away = away / np.linalg.norm(away) if np.linalg.norm(away) > FD_MOVED else _across(v, v)
     up = -np.cos(np.radians(tilt)) * v + np.sin(np.radians(tilt)) * away
@@ -325,7 +328,7 @@ def test_a_finger_closing_steeply_down_closes_the_part_of_its_joints_that_goes_i
     assume(w @ -up < cos45 - COS_MARGIN)  # the tip does not rest on the sphere (its outward normal -w is not up)
     parts, into, edge = [[]], [0.0], [False]  # no part (all hold) stands at 0
     for mask in range(1, 2 ** len(own)):
-        part = [j for b, j in enumerate(own) if mask >> b & 1]
+        part = part_of(mask)
         u = motion(part)
         if np.linalg.norm(u) < FD_MOVED:
             continue
