@@ -18,6 +18,7 @@ from electrograsp.transfer import (
     fingertip_mapping,
     joint_mapping,
     load_plan,
+    palm_pair,
     place_base,
     plan_transfer,
     point_pairs,
@@ -38,6 +39,9 @@ LOCATED_REACH = 0.003
 #: ... and their (u, v) is then within this of the targets [rad] (0.02 measured: the tips' pads sit on the facets,
 #: where the baked grid's (u, v) is interpolated).
 LOCATED_UV = 0.05
+#: With a palm target the robot's palm centre ends within this of the human's far direction [rad] (0.044 measured at
+#: rho 30 on the sphere; without one, 0.76: the fingertips' targets leave the palm free to turn about the object).
+PALM_UV = 0.1
 
 
 @pytest.fixture(scope="module")
@@ -185,6 +189,27 @@ def test_the_same_encoding_plans_onto_another_object_without_retuning(demo, sphe
     # on the can the sphere's fingertips have other coordinates: the grasp is solved from the located start too
     grasp = plan.aico["grasp_pose"]
     assert grasp["located_apart_rad"] > LOCATED_APART and len(grasp["start_costs"]) >= 3
+
+
+def test_a_palm_target_turns_the_palm_to_where_the_human_palm_faced(demo, sphere_field):
+    """On a sphere the fingertips' (u, v) leave the hand free to turn about the object; the palm centre's (u, v)
+    target (the human's palm centre's, by role) fixes it: the palm ends at the human palm's far direction."""
+    model = robots.load("lwr4_sdh")
+    pair = palm_pair(demo.model(), model)
+    assert pair is not None and pair.human == "palm_center" and pair.robot == "palm_center"
+
+    def palm_error(palm_uv: float):
+        prof = profile("three_finger", T=T, max_iterations=25, palm_uv=palm_uv)
+        plan = plan_transfer(demo, model, sphere_field, prof, smooth_plan=False)
+        got = encode(sphere_field, model, plan.q[-1:], plan.t[-1:], object_from_base=plan.object_from_base,
+                     points=[pair.robot])
+        return plan, float(_angle(got.uvp[0], plan.human.select([pair.human]).uvp[-1])[0])
+
+    free, free_err = palm_error(0.0)
+    held, held_err = palm_error(30.0)
+    assert "palm_uv" not in free.aico["task_costs_final"] and "palm_uv" in held.aico["task_costs_final"]
+    assert held_err < PALM_UV < free_err
+    assert np.median(held.uv_error()[-1]) < 0.12  # and the fingertips still meet theirs
 
 
 def test_baselines_track_what_they_map(demo, sphere_field):

@@ -18,7 +18,7 @@ from ._joints import arm_joints, hand_joints
 from .approach import ApproachParams, Execution, execute_grasp
 from .baselines import JOINT_MAPS, closing_direction, fingertip_mapping, joint_mapping
 from .closing import grasp_closing, resting_tips
-from .correspondence import PointPair, point_pairs
+from .correspondence import PointPair, palm_pair, point_pairs
 from .encode import Encoding, encode, resample, standing_frame
 from .grasp_pose import GraspPose, GraspPoseParams, solve_grasp_pose
 from .placement import BasePlacement, place_base
@@ -39,5 +39,5 @@ __all__ = ["JOINT_MAPS", "PROFILES", "ApproachParams", "BasePlacement", "Demonst
            "GraspPose", "GraspPoseParams", "PointPair", "SqueezeMap", "TransferPlan", "TransferProfile", "arm_joints",
            "closing_direction", "demonstrated_closing", "encode", "encode_demonstration", "execute_grasp",
            "executed_trajectory", "fingertip_mapping", "grasp_closing", "hand_joints", "joint_mapping", "load_plan",
-           "place_base", "plan_transfer", "point_pairs", "profile", "resample", "resting_tips", "rigid_links",
-           "solve_grasp_pose", "standing_frame"]
+           "palm_pair", "place_base", "plan_transfer", "point_pairs", "profile", "resample", "resting_tips",
+           "rigid_links", "solve_grasp_pose", "standing_frame"]

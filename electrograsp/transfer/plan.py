@@ -39,7 +39,7 @@ from ._joints import finger_links, hand_joints, hand_links, moving_links, rigid_
 from .approach import ApproachParams, _smoothstep, execute_grasp, smooth_execution
 from .baselines import naive_transfer
 from .closing import grasp_closing, human_touches
-from .correspondence import PointPair, point_pairs
+from .correspondence import PALM_ROLE, PointPair, palm_pair, point_pairs
 from .encode import Encoding, encode, resample
 from .grasp_pose import (
     AttachedPotentialMap,
@@ -393,6 +393,13 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     uv_rho = uv_weights(profile, steps)
     tasks.append(Task(CoordinateMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=uv_rho,
                       target=goal.uvp[:, :, :2].reshape(steps, -1), name="uv"))
+    palm = palm_pair(demo.model(), model) if profile.palm_uv > 0 else None
+    if palm is not None:  # which side of the object the palm faces, and how it turns about it
+        tasks.append(Task(CoordinateMap(model, field_, [palm.robot], kinematics=kin, base_pose=base),
+                          rho=profile.palm_uv * w, target=human.select([palm.human]).uvp[:, 0, :2], name="palm_uv"))
+    elif profile.palm_uv > 0:
+        log.warning("profile %s asks for a palm (u, v) target, but %s or the demonstrated hand has no %s point: "
+                    "none set", profile.name, model.name, PALM_ROLE)
     if profile.coverage > 0 and len(model.proxy):
         parts = None
         if profile.coverage_parts is not None:

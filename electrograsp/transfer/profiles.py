@@ -20,7 +20,8 @@ class TransferProfile:
     """Weights and tasks of one transfer style."""
 
     name: str = "paper"  # the profile's name
-    description: str = "per-step potential, (u, v) and coverage targets of the fingertips, collision, limits"
+    description: str = ("per-step potential, (u, v) and coverage targets of the fingertips, the palm's (u, v), "
+                        "collision, limits")
     kinds: tuple[str, ...] = ("tip",)  # interaction points with targets: tip, pip, ...
     T: int = 100  # AICO steps over the demonstration
     potential: float = 3e3  # rho of the potential targets [1/V^2] at the last step
@@ -30,6 +31,9 @@ class TransferProfile:
     floor: float = 0.02  # fraction of each weight at the start
     uv_final_only: bool = False  # precision style: (u, v) only at the last step, with the weight the per-step
     #   schedule would spread over the motion (uv x the schedule's sum, about 11 x uv at T = 40)
+    palm_uv: float = 3.0  # rho of the palm centre's (u, v) target [1/rad^2] at the last step (0: none): the side of
+    #   the object the palm faces and how it turns about it, which the fingertips' targets leave nearly free (the
+    #   paper also tracks the wrist). A tenth of uv: the fingertips' targets come first
     coverage_parts: dict[str, float] | None = None  # weights of the robot's proxy parts (None: all 1)
     coverage_scale: float = 1.0  # target = human coverage x this (the robot's proxy is not the human's)
     collision: float = 1e-2  # rho of the reciprocal-distance collision hinge, every step
