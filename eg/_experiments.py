@@ -158,6 +158,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         encode_demonstration,
         fingertip_mapping,
         joint_mapping,
+        palm_pair,
         place_base,
         plan_transfer,
         point_pairs,
@@ -232,6 +233,10 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in pairs])
     err = _angle(final.uvp[0], human.select([p.human for p in pairs]).uvp[-1])
+    palm = palm_pair(demo.model(), model)  # where the palm faces, every method alike (the transfer targets it)
+    palm_err = None if palm is None else float(_angle(
+        encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base, points=[palm.robot]).uvp[0],
+        human.select([palm.human]).uvp[-1])[0])
     # A trial that collided in the approach, or dropped the object in the lift, has failed: unless rendered, its
     # run ends there.
     fps = RENDER_FPS_QUICK if ctx.quick else RENDER_FPS
@@ -245,8 +250,8 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
                        cache_dir=(ctx.cache / "vhacd") if ctx.cache else None)
     record = {"experiment": exp.name, "method": method, "seed": seed, "success": bool(res.success),
               "reason": res.reason, "final_uv_error_median_rad": float(np.median(err)),
-              "final_uv_error_rad": err.tolist(), "planning_s": plan_s, "verify_s": time.perf_counter() - t1,
-              "planner": info, "verify": res.to_dict()}
+              "final_uv_error_rad": err.tolist(), "final_palm_uv_error_rad": palm_err, "planning_s": plan_s,
+              "verify_s": time.perf_counter() - t1, "planner": info, "verify": res.to_dict()}
     return record
 
 
@@ -288,6 +293,7 @@ def aggregate(records: list[dict]) -> list[dict]:
         rows.append({"experiment": exp, "method": method, "trials": len(rs), "success_rate": wins / len(rs),
                      "success_ci95": wilson_interval(wins, len(rs)),
                      "final_uv_error_median_rad": float(np.median([r["final_uv_error_median_rad"] for r in rs])),
+                     "final_palm_uv_error_median_rad": _median([r.get("final_palm_uv_error_rad") for r in rs]),
                      "planning_s_median": float(np.median([r["planning_s"] for r in rs])),
                      "collisions": int(np.sum(collided)),
                      "epsilon_median": _median([r["verify"].get("epsilon") for r in rs])})
@@ -314,14 +320,16 @@ def write_report(out: Path, records: list[dict], meta: dict) -> tuple[Path, Path
              f"to {POSE_XY_M * 100:.0f} cm and "
              f"{POSE_YAW_DEG:.0f} deg); every number below comes from `report.json` of this run.", "",
              "| experiment | method | trials | success (95 % interval) | final (u, v) error median [rad] "
-             "| planning [s] | collisions | epsilon median |", "|---|---|---|---|---|---|---|---|"]
+             "| palm (u, v) error median [rad] | planning [s] | collisions | epsilon median |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         eps = "-" if r["epsilon_median"] is None else f"{r['epsilon_median']:.3f}"
+        palm = "-" if r["final_palm_uv_error_median_rad"] is None else f"{r['final_palm_uv_error_median_rad']:.3f}"
         lo, hi = r["success_ci95"]
         lines.append(f"| {r['experiment']} | {r['method']} | {r['trials']} | {100 * r['success_rate']:.0f} % "
                      f"({100 * lo:.0f}-{100 * hi:.0f}) | "
-                     f"{r['final_uv_error_median_rad']:.3f} | {r['planning_s_median']:.1f} | {r['collisions']} "
-                     f"| {eps} |")
+                     f"{r['final_uv_error_median_rad']:.3f} | {palm} | {r['planning_s_median']:.1f} "
+                     f"| {r['collisions']} | {eps} |")
     failed = [r for r in records if r["method"] == "electrostatic" and not r["success"]]
     if failed:
         lines += ["", "## Failed trials of the electrostatic transfer", "",
@@ -401,8 +409,8 @@ def _worker(args):
             log.exception("trial %s / %s / %d failed", exp.name, method, seed)
             rec = {"experiment": exp.name, "method": method, "seed": seed, "success": False,
                    "reason": f"error: {type(exc).__name__}: {exc}", "final_uv_error_median_rad": float("nan"),
-                   "final_uv_error_rad": [], "planning_s": float("nan"), "verify_s": float("nan"), "planner": {},
-                   "verify": {}}
+                   "final_uv_error_rad": [], "final_palm_uv_error_rad": None, "planning_s": float("nan"),
+                   "verify_s": float("nan"), "planner": {}, "verify": {}}
     finally:
         root.removeHandler(collect)
     rec["warnings"] = collect.messages

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import statistics
 import sys
 from pathlib import Path
 
@@ -114,6 +115,9 @@ def test_reports_hold_the_runs_numbers(name, runs):
         lo, hi = row["success_ci95"]
         assert 0.0 <= lo <= row["success_rate"] <= hi <= 1.0
         assert all("verify" in t and t["reason"] for t in trials)
+        palms = [t["final_palm_uv_error_rad"] for t in trials]  # every hand here has a palm centre: never None
+        assert all(0.0 <= e <= math.pi for e in palms)
+        assert math.isclose(row["final_palm_uv_error_median_rad"], statistics.median(palms))
     text = (out / "report.md").read_text()
     assert all(row["experiment"] in text for row in data["table"])
     failed = [t for t in data["trials"] if t["method"] == "electrostatic" and not t["success"]]
