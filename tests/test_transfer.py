@@ -42,6 +42,9 @@ LOCATED_UV = 0.05
 #: With a palm target the robot's palm centre ends within this of the human's far direction [rad] (0.044 measured at
 #: rho 30 on the sphere; without one, 0.76: the fingertips' targets leave the palm free to turn about the object).
 PALM_UV = 0.1
+#: A short transfer's fingertips end within this of their targets' (u, v), median [rad] (the report asks 0.1 of the
+#: full-length plans; T = 30 with 25 sweeps here).
+TIPS_UV = 0.12
 
 
 @pytest.fixture(scope="module")
@@ -147,7 +150,7 @@ def test_a_short_transfer_reaches_the_human_coordinates_and_round_trips(demo, sp
     assert np.allclose(planned.uvp, plan.planned.uvp)
     h = plan.human.select([p.human for p in plan.pairs]).uvp
     err = _angle(planned.uvp[-1], h[-1])
-    assert np.allclose(err, plan.uv_error()[-1]) and np.median(err) < 0.12
+    assert np.allclose(err, plan.uv_error()[-1]) and np.median(err) < TIPS_UV
     assert plan.aico["cost"] < plan.aico["cost_start"]
     # on the demonstrated object the human's points have the targets' coordinates: no located start
     grasp = plan.aico["grasp_pose"]
@@ -209,7 +212,7 @@ def test_a_palm_target_turns_the_palm_to_where_the_human_palm_faced(demo, sphere
     held, held_err = palm_error(30.0)
     assert "palm_uv" not in free.aico["task_costs_final"] and "palm_uv" in held.aico["task_costs_final"]
     assert held_err < PALM_UV < free_err
-    assert np.median(held.uv_error()[-1]) < 0.12  # and the fingertips still meet theirs
+    assert np.median(held.uv_error()[-1]) < TIPS_UV  # and the fingertips still meet theirs
 
 
 def test_baselines_track_what_they_map(demo, sphere_field):
