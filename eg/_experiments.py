@@ -230,13 +230,14 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         sq = np.asarray(executed_trajectory(model, q, mesh, object_from_base, table, obstacles_obj,
                                             world_from_object=world_obj, close_direction=closing)[0].q)
     plan_s = time.perf_counter() - t0
+    # The fingertips' final (u, v) error, and where the palm faces (every method alike; the transfer targets it).
+    palm = palm_pair(demo.model(), model)
+    measured = list(pairs) + ([palm] if palm is not None else [])
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
-                   points=[p.robot for p in pairs])
-    err = _angle(final.uvp[0], human.select([p.human for p in pairs]).uvp[-1])
-    palm = palm_pair(demo.model(), model)  # where the palm faces, every method alike (the transfer targets it)
-    palm_err = None if palm is None else float(_angle(
-        encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base, points=[palm.robot]).uvp[0],
-        human.select([palm.human]).uvp[-1])[0])
+                   points=[p.robot for p in measured])
+    errs = _angle(final.uvp[0], human.select([p.human for p in measured]).uvp[-1])
+    err = errs[:len(pairs)]
+    palm_err = None if palm is None else float(errs[-1])
     # A trial that collided in the approach, or dropped the object in the lift, has failed: unless rendered, its
     # run ends there.
     fps = RENDER_FPS_QUICK if ctx.quick else RENDER_FPS
