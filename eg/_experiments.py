@@ -193,7 +193,8 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         ext, pose = obstacle_box(human.grasp_centre)
         obstacles_obj.append(trimesh.primitives.Box(extents=ext, transform=pose))  # an exact box to the planner
         obstacles_world.append(Obstacle.box(ext, world_from_object @ pose))
-    pairs = point_pairs(demo.model(), model, prof.kinds)
+    hand = demo.model()  # the demonstrated hand
+    pairs = point_pairs(hand, model, prof.kinds)
     # The base is placed for the nominal object pose around the table, once per experiment (every seed and method
     # shares it; the robot stays while the object moves). The obstacles do not move it: as on a real bench, where
     # the arm is bolted down and the obstacle is put between it and the object, the robot stands where it stands
@@ -223,7 +224,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
         if method == "fingertip":
             q = fingertip_mapping(human, pairs, model, object_from_base)
         elif method == "joint":
-            q = joint_mapping(human, qh, demo.model(), model, object_from_base)
+            q = joint_mapping(human, qh, hand, model, object_from_base)
         else:
             raise ValueError(f"unknown method {method!r}")
         closing = demonstrated_closing(demo, model, q[-1], mesh, object_from_base, human)  # the plan's rule
@@ -231,7 +232,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
                                             world_from_object=world_obj, close_direction=closing)[0].q)
     plan_s = time.perf_counter() - t0
     # The fingertips' final (u, v) error, and where the palm faces (every method alike; the transfer targets it).
-    palm = palm_pair(demo.model(), model)
+    palm = palm_pair(hand, model)
     measured = list(pairs) + ([palm] if palm is not None else [])
     final = encode(fld, model, q[-1:], human.t[-1:], object_from_base=object_from_base,
                    points=[p.robot for p in measured])

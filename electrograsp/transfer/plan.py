@@ -365,7 +365,8 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         human, _ = encode_demonstration(demo, field_, steps)
     elif len(human.t) != steps:
         raise InvalidInputError(f"the given encoding has {len(human.t)} slices, the profile plans {steps}")
-    pairs = point_pairs(demo.model(), model, profile.kinds)
+    hand = demo.model()  # the demonstrated hand (its points pair with the robot's)
+    pairs = point_pairs(hand, model, profile.kinds)
     charged = getattr(field_, "obj", field_)  # a BakedField's ChargedObject, or the ChargedObject itself
     mesh = object_mesh if object_mesh is not None else charged.mesh
     # The grasped object stands on the table: its lowest point is the table top (object frame).
@@ -393,13 +394,15 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
     uv_rho = uv_weights(profile, steps)
     tasks.append(Task(CoordinateMap(model, field_, robot_points, kinematics=kin, base_pose=base), rho=uv_rho,
                       target=goal.uvp[:, :, :2].reshape(steps, -1), name="uv"))
-    palm = palm_pair(demo.model(), model) if profile.palm_uv > 0 else None
-    if palm is not None:  # which side of the object the palm faces, and how it turns about it
-        tasks.append(Task(CoordinateMap(model, field_, [palm.robot], kinematics=kin, base_pose=base),
-                          rho=profile.palm_uv * w, target=human.select([palm.human]).uvp[:, 0, :2], name="palm_uv"))
-    elif profile.palm_uv > 0:
-        log.warning("profile %s asks for a palm (u, v) target, but %s or the demonstrated hand has no %s point: "
-                    "none set", profile.name, model.name, PALM_ROLE)
+    if profile.palm_uv > 0:  # which side of the object the palm faces, and how it turns about it
+        palm = palm_pair(hand, model)
+        if palm is None:
+            log.warning("profile %s asks for a palm (u, v) target, but %s or the demonstrated hand has no %s point: "
+                        "none set", profile.name, model.name, PALM_ROLE)
+        else:
+            tasks.append(Task(CoordinateMap(model, field_, [palm.robot], kinematics=kin, base_pose=base),
+                              rho=profile.palm_uv * w, target=human.select([palm.human]).uvp[:, 0, :2],
+                              name="palm_uv"))
     if profile.coverage > 0 and len(model.proxy):
         parts = None
         if profile.coverage_parts is not None:
@@ -458,7 +461,7 @@ def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
         grasp_tasks.append(Task(depth, rho=grasp.finger_depth, target=np.zeros(depth.dim), final_only=True,
                                 name="finger_depth"))
     if profile.squeeze > 0:  # the fingertips that touch (their human partners' do) close into the object
-        touching = [p.robot for p in point_pairs(demo.model(), model, ("tip",)) if human_touches(human, p)]
+        touching = [p.robot for p in point_pairs(hand, model, ("tip",)) if human_touches(human, p)]
         if touching:
             squeeze = SqueezeMap(model, field_, touching, kinematics=kin, base_pose=base)
             grasp_tasks.append(Task(squeeze, rho=profile.squeeze, target=np.zeros(squeeze.dim), final_only=True,

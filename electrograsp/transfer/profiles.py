@@ -53,7 +53,8 @@ class TransferProfile:
     def __post_init__(self) -> None:
         if self.T < 2:
             raise InvalidInputError(f"TransferProfile.T must be >= 2, got {self.T}")
-        for name in ("potential", "uv", "coverage", "collision", "force_closure", "squeeze", "limits", "floor"):
+        for name in ("potential", "uv", "palm_uv", "coverage", "collision", "force_closure", "squeeze", "limits",
+                     "floor"):
             if getattr(self, name) < 0:
                 raise InvalidInputError(f"TransferProfile.{name} must be >= 0")
         if not self.prior > 0 or not 0 <= self.floor <= 1:
