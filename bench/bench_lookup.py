@@ -3,12 +3,15 @@ points, microseconds per call.
 
 Target (issue): <= 50 us per call for 32 points at typical hand distances (1-10 cm from the surface,
 inside the grid box, not in near-surface cells). A second set with a quarter of its points in
-near-surface cells (exact fallback) is timed for information.
+near-surface cells (exact fallback) is timed for information, and a third outside the grid box in
+planning mode (``exact_near=False``): the far-field shells against the per-point multipole evaluation
+they replace, with the shells' one-off build time.
 """
 
 from __future__ import annotations
 
 import logging
+import time
 from typing import Any
 
 import numpy as np
@@ -35,6 +38,32 @@ BUDGET_S_QUICK = 0.5
 TARGET_US = 50.0
 TARGET_METHODS = ("potential", "coordinates", "potential_jacobian", "coordinates_jacobian")
 EXTRA_METHODS = ("potential_and_field", "field_jacobian", "project")
+#: Planning look-ups outside the grid box: points this many grid-box sizes from its centre (a reach's start).
+OUTSIDE_BOXES = (0.6, 2.0)
+
+
+def _outside_points(b, n: int, rng) -> np.ndarray:
+    """``n`` random points outside the grid box, within OUTSIDE_BOXES[1] box sizes of its centre."""
+    lo, hi = b.bounds
+    p = 0.5 * (lo + hi) + rng.uniform(-1.0, 1.0, (200 * n, 3)) * OUTSIDE_BOXES[1] * (hi - lo)
+    far = np.abs(p - 0.5 * (lo + hi)) / (hi - lo)
+    return p[(b.lookup_status(p) == 2) & (far.max(axis=1) > OUTSIDE_BOXES[0])][:n]
+
+
+def _outside(b, p: np.ndarray, repeats: int, budget: float) -> dict[str, Any]:
+    """Planning look-ups with Jacobians outside the box: shells (built first, timed) against none."""
+    shells = []
+    for level in range(1, 4):
+        t0 = time.perf_counter()
+        b._shell(level)
+        shells.append(time.perf_counter() - t0)
+    out: dict[str, Any] = {"shell_build_s": shells, "points": len(p)}
+    for label, levels in (("shells", None), ("per_point", 0)):
+        kw = {} if levels is None else {"shells": levels}
+        r = repeat(lambda kw=kw: b._query(p, True, exact_near=False, **kw), repeats=repeats, budget=budget)
+        out[label] = {"us_per_call_median": r["median_s"] * 1e6, "us_per_call_min": r["min_s"] * 1e6,
+                      "calls": r["n"]}
+    return out
 
 
 def _near_points(f, b, n: int, rng) -> np.ndarray:
@@ -99,6 +128,9 @@ def run(ctx: Context) -> dict[str, Any]:
         "points": len(mixed), "distance_m": [float(d_mix.min()), float(d_mix.max())],
         "in_near_cells": int(_in_near_cell(b, mixed).sum()),
         "methods": _time_methods(b, mixed, TARGET_METHODS + EXTRA_METHODS, max(repeats // 10, 5), budget)}
+    outside = _outside_points(b, N_POINTS, rng)
+    log.info("lookup: outside set, %d points outside the grid box (planning mode)", len(outside))
+    results["outside_planning"] = _outside(b, outside, max(repeats // 10, 5), budget)
     note = f"quick run on a {res}^3 bake (look-up cost hardly depends on the resolution)" if quick else None
     targets = [target(f"{m}, 32 typical points", results["typical"]["methods"][m]["us_per_call_median"], TARGET_US,
                       "us", note=note) for m in TARGET_METHODS]
@@ -107,6 +139,11 @@ def run(ctx: Context) -> dict[str, Any]:
         r = results[key]
         ms = ", ".join(f"{m} {v['us_per_call_median']:.0f}/{v['us_per_call_min']:.0f}" for m, v in r["methods"].items())
         highlights.append((f"{key} ({r['in_near_cells']} near)", f"us/call median/min: {ms}"))
+    o = results["outside_planning"]
+    highlights.append(("outside the box, planning (32 points, with Jacobians)",
+                       f"us/call shells {o['shells']['us_per_call_median']:.0f}, per point "
+                       f"{o['per_point']['us_per_call_median']:.0f}; shells built in "
+                       + " + ".join(f"{t:.2f}" for t in o["shell_build_s"]) + " s"))
     notes = ["near-surface points fall back to exact evaluation with numba-parallel kernels on a handful of "
              "points: on a shared 2-core machine a busy core stalls such calls by milliseconds, so their "
              "median swings with the load average (see load_average_at_*); the min is the unloaded cost"]

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from electrograsp.electrostatics import BakedField, BakeParams, bake
+from electrograsp.electrostatics._shells import SHELL_LEVELS
 from electrograsp.errors import CacheError, InvalidInputError
 from electrograsp.objects import winding_number
 
@@ -187,6 +188,58 @@ def test_fallback_outside_the_box(baked_sphere, sphere3):
     pb = baked_sphere.project(q)
     assert np.linalg.norm(pb - sphere3.project(q), axis=1).max() < 3e-3 * sphere3.radius
     assert angle(pb, q).max() < 4e-3
+
+
+def shell_points(b: BakedField, level: int, rng: np.random.Generator, n: int) -> np.ndarray:
+    """Points in far-field shell ``level`` outside the one within it, away from the z axis (sin 0.2)."""
+    lo, hi = b.bounds
+    centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    p = centre + rng.uniform(-1.0, 1.0, (40 * n, 3)) * half * 2.0**level
+    p = p[~np.all(np.abs(p - centre) < half * 2.0 ** (level - 1), axis=1)]
+    return p[np.linalg.norm(p[:, :2], axis=1) / np.linalg.norm(p, axis=1) > 0.2][:n]
+
+
+@pytest.mark.parametrize("level", [1, 2, 3])
+def test_far_field_shells_match_the_point_charge(baked_sphere, sphere3, level):
+    """Planning look-ups (``exact_near=False``) outside the grid box read far-field shells: around a
+    sphere, against the point charge C / r, radial directions and the spherical angles' Jacobian.
+    Measured over 300 points a shell (the same in each: the spacing grows with r): phi median 1.1e-4,
+    max 1.8e-3; E 6.7e-4 / 5.9e-3; d 1.5e-4 / 9.4e-4 rad; d(u, v)/dx 1.7 % / 5.1 %; dE/dx 4.0 % /
+    12 %, and it is the exact derivative of the returned E (central differences 1.3e-9)."""
+    b, c = baked_sphere, sphere3.capacitance
+    p = shell_points(b, level, np.random.default_rng(3 + level), 300)
+    assert (b.lookup_status(p) == 2).all()
+    uvp, jac = b.coordinates_and_jacobian(p, exact_near=False)
+    e, de = b.field_and_jacobian(p, exact_near=False)
+    r = np.linalg.norm(p, axis=1)
+    err = np.abs(uvp[:, 2] - c / r) * r / c
+    assert np.median(err) < 5e-4 and err.max() < 5e-3
+    err = np.linalg.norm(e - c * p / r[:, None] ** 3, axis=1) * r**2 / c
+    assert np.median(err) < 2e-3 and err.max() < 1.5e-2
+    ang = angle(uv_directions(uvp), p)
+    assert np.median(ang) < 5e-4 and ang.max() < 3e-3
+    for row, ref in zip((0, 1), spherical_jacobian(p), strict=True):
+        err = np.linalg.norm(jac[:, row] - ref, axis=1) / np.linalg.norm(ref, axis=1)
+        assert np.median(err) < 4e-2 and err.max() < 0.12
+    ref = point_charge_jacobian(c, p)
+    err = np.linalg.norm(de - ref, axis=(1, 2)) / np.linalg.norm(ref, axis=(1, 2))
+    assert np.median(err) < 8e-2 and err.max() < 0.25
+    fd = central_difference(lambda q: b.field_and_jacobian(q, exact_near=False)[0], p, 1e-6 * b.spacing.min())
+    assert np.all(np.linalg.norm(de - fd, axis=(1, 2)) < 1e-6 * np.linalg.norm(de, axis=(1, 2)))
+
+
+def test_beyond_the_last_shell_the_multipole_field_is_used(baked_sphere, sphere3):
+    """Far beyond the outermost shell the planning look-up evaluates the multipole field per point:
+    still the point charge's phi and E (measured 1e-16) and radial directions."""
+    b, c = baked_sphere, sphere3.capacitance
+    lo, hi = b.bounds
+    reach = float((hi - lo).max()) * 2.0**SHELL_LEVELS
+    p = np.array([[reach, 0.3 * reach, 0.1 * reach], [-0.4 * reach, -reach, 0.5 * reach]])
+    phi, e = b.potential_and_field(p, exact_near=False)
+    r = np.linalg.norm(p, axis=1)
+    np.testing.assert_allclose(phi, c / r, rtol=1e-6)
+    np.testing.assert_allclose(e, c * p / r[:, None] ** 3, rtol=1e-6)
+    assert angle(b.direction(p, exact_near=False), p).max() < 1e-6
 
 
 # ---------------------------------------------------------------------------------------- Jacobians

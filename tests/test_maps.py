@@ -169,18 +169,28 @@ def test_aico_reaches_a_potential_target_with_electrostatic_tasks(scene):
     assert np.isfinite(res.q).all()
 
 
-def test_outside_box_field_jacobian_is_the_point_charge_one(scene):
-    """Beyond the grid box the planning look-up takes point charges with a closed-form Jacobian."""
+def test_outside_box_planning_field_is_close_to_the_exact_one(scene):
+    """Beyond the grid box the planning look-up reads the far-field shells. 200 seeded points within
+    two box widths of the bottle, against the exact field (closed forms) and central differences of
+    it. Measured: E median 0.22 %, max 1.0 %; dE/dx median 3.9 %, max 15 % (the trilinear gradient);
+    far directions median 3.7e-4 rad, max 0.015 rad (the traced exact line)."""
     f, b, _, _ = scene
     lo, hi = b.bounds
-    pts = np.array([[hi[0] + 0.05, 0.0, 0.1], [lo[0] - 0.08, 0.02, 0.2], [0.0, hi[1] + 0.06, 0.05]])
-    assert (b.lookup_status(pts) == 2).all()
+    rng = np.random.default_rng(5)
+    pts = 0.5 * (lo + hi) + rng.uniform(-1.0, 1.0, (3000, 3)) * 2.0 * (hi - lo)
+    pts = pts[b.lookup_status(pts) == 2][:200]
     e, de = b.field_and_jacobian(pts, exact_near=False)
-    exact = f.field(pts)
-    assert (np.linalg.norm(e - exact, axis=1) < 1e-3 * np.linalg.norm(exact, axis=1)).all()
+    exact = f.field(pts, method="exact")
+    err = np.linalg.norm(e - exact, axis=1) / np.linalg.norm(exact, axis=1)
+    assert np.median(err) < 5e-3 and err.max() < 2e-2
     h = 1e-5
-    fd = np.stack([(f.field(pts + h * u) - f.field(pts - h * u)) / (2 * h) for u in np.eye(3)], axis=-1)
-    assert np.abs(de - fd).max() < 1e-3 * np.abs(fd).max()
+    fd = np.stack([(f.field(pts + h * u, method="exact") - f.field(pts - h * u, method="exact")) / (2 * h)
+                   for u in np.eye(3)], axis=-1)
+    err = np.linalg.norm(de - fd, axis=(1, 2)) / np.linalg.norm(fd, axis=(1, 2))
+    assert np.median(err) < 0.08 and err.max() < 0.3
+    d = b.direction(pts, exact_near=False)
+    ang = np.arccos(np.clip((d * f.direction(pts)).sum(axis=1), -1.0, 1.0))
+    assert np.median(ang) < 2e-3 and ang.max() < 5e-2
 
 
 def test_self_collision_map_jacobian_and_activation():

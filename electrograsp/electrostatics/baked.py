@@ -4,8 +4,10 @@ Nodes store ``[phi, Ex, Ey, Ez]``, the unit far direction d and the surface proj
 cell away from the surface interpolates; a look-up in a near-surface cell (it straddles or touches the
 surface) or outside the box falls back to exact evaluation by the charged object (the near/far split
 for phi and E, a field-line trace for d and the projection), so values are never worse than the
-grid's resolution allows. Directions are interpolated as vectors and renormalised, so u never wraps
-inside a cell; (u, v) follow from d, and their Jacobians from d's.
+grid's resolution allows. Planning look-ups (``exact_near=False``) interpolate near-surface cells too,
+and outside the box read nested far-field shells (:mod:`._shells`, built on first use). Directions are
+interpolated as vectors and renormalised, so u never wraps inside a cell; (u, v) follow from d, and
+their Jacobians from d's.
 
 Jacobians are with respect to the point [per m]: ``potential_jacobian (n, 3)`` = -E (the interpolated
 field, smoother than differentiating the trilinear phi), ``field_jacobian (n, 3, 3)`` [i, j] = dE_i/dx_j,
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import json
 import logging
+import time
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +27,7 @@ import trimesh
 
 from .. import _cache
 from ..errors import CacheError, InvalidInputError
-from . import _grid, _kernels, _trace
+from . import _grid, _kernels, _shells, _trace
 from .charged import ChargedObject, TraceInfo, _empty_proj, as_points, serial_if_small
 from .params import BakeParams, FieldLineParams, SolveParams
 from .solve import ChargeSolution
@@ -77,6 +80,7 @@ class BakedField:
 
         self._no_grid = _empty_grid()
         self._no_exit = _empty_exit()
+        self._shells: list[_shells.Shell] = []  # far-field shells, built on first use (see ._shells)
 
     def __repr__(self) -> str:
         return (f"BakedField({self.obj.name or 'mesh'}: {'x'.join(map(str, self.shape))} nodes, "
@@ -111,11 +115,14 @@ class BakedField:
         return np.stack([(vals[i] - vals[i + 3]) / (2 * h) for i in range(3)], axis=-1)
 
     # ------------------------------------------------------------------ the fused look-up
-    def _query(self, points, jac: bool, need_dirs: bool = True, exact_near: bool = True) -> dict[str, np.ndarray]:
+    def _query(self, points, jac: bool, need_dirs: bool = True, exact_near: bool = True,
+               shells: int = _shells.SHELL_LEVELS) -> dict[str, np.ndarray]:
         """One pass of :func:`._grid.lookup`, then exact fallback for outside points and, with
         ``exact_near``, for points in near-surface cells (else those are interpolated too: the
         interior nodes carry the interior field and their nearest outside node's direction, so the
-        trilinear blend across the surface is continuous; what planners use, as the paper does)."""
+        trilinear blend across the surface is continuous; what planners use, as the paper does).
+        Without ``exact_near``, points outside the box are read from the first ``shells`` far-field
+        shells (see :mod:`._shells`) and evaluated beyond them."""
         p = as_points(points)
         near = self.near if exact_near else self._no_near
         phi, e, d, uv, ejac, djac, uvjac, flagged, status = _grid.lookup(
@@ -123,17 +130,49 @@ class BakedField:
             POLE_EPS)
         fb = status != _grid.LOOKUP_GRID
         if not exact_near and fb.any():
-            # Planning mode, outside the box (at least the margin away from the object): phi and E by the
-            # point-charge sum (every triangle is far there: no closed forms), directions by tracing the
-            # multipole field (an approximation: it is good to (a / r)^3, rough just outside the box).
+            # Planning mode, outside the box (at least the margin away from the object): the shells, and
+            # beyond them phi and E by the point-charge sum (every triangle is far there: no closed forms),
+            # directions by tracing the multipole field (good to (a / r)^3).
             far = status == _grid.LOOKUP_OUTSIDE
-            self._multipole(p[far], far, jac, need_dirs, phi, e, d, uv, ejac, djac, uvjac)
+            left = self._from_shells(p, far, jac, shells, (phi, e, d, uv, ejac, djac, uvjac))
+            self._multipole(p[left], left, jac, need_dirs, phi, e, d, uv, ejac, djac, uvjac)
             fb = fb & ~far
         if fb.any():
             with serial_if_small(int(fb.sum())):
                 self._fallback(p[fb], fb, jac, need_dirs, phi, e, d, uv, ejac, djac, uvjac, flagged)
         return {"p": p, "phi": phi, "E": e, "d": d, "uv": uv, "E_jac": ejac, "d_jac": djac, "uv_jac": uvjac,
                 "flagged": flagged, "fallback": fb}
+
+    def _from_shells(self, p: np.ndarray, far: np.ndarray, jac: bool, levels: int, out: tuple) -> np.ndarray:
+        """Fill ``out`` (phi, E, d, uv and their Jacobians) at the ``far`` points that lie in one of the
+        first ``levels`` shells; returns the mask of those beyond them."""
+        left = far.copy()
+        for level in range(1, levels + 1):
+            idx = np.flatnonzero(left)
+            if not len(idx):
+                break
+            vals = _grid.lookup(p[idx], *self._shell(level).lookup_args(), jac, POLE_EPS)
+            hit = vals[-1] == _grid.LOOKUP_GRID
+            rows = idx[hit]
+            for dst, src in zip(out, vals[:7], strict=True):
+                dst[rows] = src[hit]
+            left[rows] = False
+        return left
+
+    def _shell(self, level: int) -> _shells.Shell:
+        """Far-field shell ``level`` (1 = innermost), built with the levels inside it on first use."""
+        while len(self._shells) < level:
+            inner = len(self._shells)
+            t0 = time.perf_counter()
+
+            def planning(nodes: np.ndarray, inner: int = inner):
+                q = self._query(nodes, False, exact_near=False, shells=inner)
+                return q["phi"], q["E"], q["d"]
+
+            self._shells.append(_shells.build_shell(self.bounds, inner + 1, planning))
+            log.debug("far-field shell %d of %s built in %.2f s", inner + 1, self.obj.name or "mesh",
+                      time.perf_counter() - t0)
+        return self._shells[level - 1]
 
     def _far_from_all(self, pts: np.ndarray) -> np.ndarray:
         """(n,) True where a point is beyond every triangle's near radius (there the point-charge sum is

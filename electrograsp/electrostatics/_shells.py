@@ -1,0 +1,67 @@
+"""Far-field shells: nested look-up boxes around a baked grid, for planning-mode look-ups outside it.
+
+Outside the grid box a planner's look-up used to sum the point charges and trace the multipole
+field's line out point by point (about 40 us a point, seven times that with the finite-difference
+Jacobian): the early reach, where the hand is far from the object, paid for a third of a plan's time.
+Shell k is a box 2^k times the grid box about its centre, with ``SHELL_RESOLUTION`` nodes per axis,
+so its spacing grows with the distance from the object and a trilinear look-up keeps about the same
+relative error in every shell ((h / r)^2 / 4 for 1/r: ~3 % at the grid box's face, where h / r is
+largest, under 1 % a box width out). Its nodes hold the planning-mode values the look-up had before
+the shell existed (the grid inside the grid box, the inner shells, the multipole field beyond), so
+shells nest continuously. A shell is built the first time a look-up lands in it (a second per shell
+on one core) and kept with the field; beyond the last shell the multipole evaluation stays.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SHELL_LEVELS", "SHELL_RESOLUTION", "Shell", "build_shell"]
+
+#: Number of nested shells (the last spans 2^SHELL_LEVELS grid boxes; beyond it, per-point evaluation).
+SHELL_LEVELS = 3
+#: Nodes per axis of each shell (odd: the grid box's centre is a node).
+SHELL_RESOLUTION = 33
+
+
+@dataclass(frozen=True)
+class Shell:
+    """One shell's node grid: ``origin (3,)`` [m], ``inv_h (3,)`` [1/m], ``shape (3,)`` nodes,
+    ``phie (nx, ny, nz, 4)`` [V, V/m] phi and E, ``dirs (nx, ny, nz, 3)`` unit far directions,
+    ``flags`` (no node is flagged) and ``near`` (no cell falls back) in :func:`._grid.lookup`'s layout."""
+
+    level: int  # 1 = the innermost shell
+    origin: np.ndarray
+    inv_h: np.ndarray
+    shape: np.ndarray
+    phie: np.ndarray
+    dirs: np.ndarray
+    flags: np.ndarray
+    near: np.ndarray
+
+    def lookup_args(self) -> tuple:
+        return self.origin, self.inv_h, self.shape, self.phie, self.dirs, self.flags, self.near
+
+
+Evaluate = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def build_shell(bounds: np.ndarray, level: int, evaluate: Evaluate, resolution: int = SHELL_RESOLUTION) -> Shell:
+    """Shell ``level`` around the grid box ``bounds (2, 3)`` [m]; ``evaluate(nodes (n, 3))`` returns
+    phi (n,), E (n, 3) and unit far directions (n, 3) as the look-up gives them without this shell."""
+    centre = bounds.mean(axis=0)
+    half = 0.5 * (bounds[1] - bounds[0]) * 2.0**level
+    shape = np.full(3, resolution, dtype=np.int64)
+    spacing = 2.0 * half / (resolution - 1)
+    origin = centre - half
+    axes = [origin[i] + spacing[i] * np.arange(resolution) for i in range(3)]
+    nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    phi, field, dirs = evaluate(nodes)
+    phie = np.column_stack([phi, field]).reshape(resolution, resolution, resolution, 4)
+    n = resolution
+    return Shell(level, origin, 1.0 / spacing, shape, np.ascontiguousarray(phie),
+                 np.ascontiguousarray(dirs.reshape(n, n, n, 3)), np.zeros((n, n, n), dtype=np.bool_),
+                 np.zeros((n - 1, n - 1, n - 1), dtype=np.bool_))
