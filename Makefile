@@ -8,6 +8,13 @@ export NUMBA_CACHE_DIR ?= $(CURDIR)/.cache/numba
 # Charge solves and bakes are cached per checkout, so a fresh clone starts cold (like CI).
 export ELECTROGRASP_CACHE ?= $(CURDIR)/.cache/electrograsp
 export MPLBACKEND = Agg
+# The same numbers on every x86-64 host with AVX2: numpy's AVX-512 loops and OpenBLAS's per-CPU kernels round
+# differently from the AVX2 ones, and the report's chaotic grasp simulations amplify a last bit (an AVX-512 host
+# and one without gave bundled rates 1-3 trials of 10 apart). Pinning changes nothing on a host without AVX-512.
+ifeq ($(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo yes),yes)
+export NPY_DISABLE_CPU_FEATURES ?= AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR
+export OPENBLAS_CORETYPE ?= Haswell
+endif
 
 .PHONY: help install test demo bench benchquick lint data lock clean
 
