@@ -165,12 +165,6 @@ class _Hand:
             log.error("hand streaming failed: %s", self.failed)
 
 
-def _cli_float(x: float) -> str:
-    """``x`` exactly, in positional notation: argparse takes "-1e-17" for an option, not a negative number (a plan
-    starting at A7 = -1e-17 rad left the mock KRC process dead and the remote waiting)."""
-    return np.format_float_positional(float(x), unique=True, trim="-")
-
-
 def _process_failure(proc) -> str:
     """'' while ``proc`` runs or after it ended well; else its exit status and the last line it wrote to stderr."""
     if proc is None or proc.poll() in (None, 0):
@@ -188,7 +182,7 @@ def _krc_process(address: tuple[str, int], config: DryRunConfig, initial: np.nda
     cmd = [sys.executable, "-m", "hil.cli", "mock-lwr4", "--remote", f"{address[0]}:{address[1]}",
            "--cycle-ms", f"{1e3 * config.cycle_s:g}", "--handshake", config.handshake,
            "--duration", f"{duration_s:.1f}", "--wait-quality", config.mock_wait_quality,
-           "--initial", *[_cli_float(x) for x in initial]]
+           "--initial", *[repr(float(x)) for x in initial]]  # exact; the CLI reads "-1e-17"
     if config.fri_faults.get("loss"):
         cmd += ["--loss", str(config.fri_faults["loss"])]
     log.info("mock KRC process: %s", " ".join(cmd))

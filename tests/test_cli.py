@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
-from electrograsp.cli import EXIT_ERROR, main
+from electrograsp.cli import EXIT_ERROR, main, numbers_as_positionals
 from electrograsp.cli.demo import example_path
 from electrograsp.electrostatics import BakedField
 
@@ -97,3 +99,19 @@ def test_missing_subcommand_is_a_usage_error(capsys):
 def test_demo_finds_its_example():
     path = example_path()
     assert path.is_file() and path.name == "01_charge_and_field.py"
+
+
+@given(st.floats(max_value=-1e-300, allow_nan=False, allow_infinity=False))
+def test_negative_numbers_in_exponent_form_reach_the_parser_as_numbers(x):
+    """argparse reads "-1e-3" as an option; the command line rewrites such a token in positional notation, the
+    same value exactly, and leaves options, "--" and what follows it alone."""
+    import argparse
+
+    tokens = numbers_as_positionals(["--values", repr(x), f"{x:e}", "--", repr(x)])
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--values", type=float, nargs=2)
+    parser.add_argument("rest", nargs="*")
+    args = parser.parse_args(tokens)
+    assert args.values == [x, float(f"{x:e}")]
+    assert tokens[3:] == ["--", repr(x)]
+    assert numbers_as_positionals(["-v", "--json", "-inf", "-3"]) == ["-v", "--json", "-inf", "-3"]

@@ -130,14 +130,14 @@ def test_a_hand_that_stops_answering_holds_the_arm(plan_file, tmp_path, monkeypa
 @given(st.lists(st.floats(min_value=-3.2, max_value=3.2, allow_nan=False, allow_subnormal=True), min_size=7,
                 max_size=7))
 def test_the_mock_krc_process_gets_the_plans_start_exactly(initial):
-    """The dry run starts ``electrograsp hil mock-lwr4 --initial Q...`` at the plan's first arm posture. Written in
-    exponent form, a tiny negative joint value (a plan's A7 = -9.955e-18 rad) reads to argparse as an option: the
-    child died and the remote waited for it. Every value goes through the command line exactly."""
-    from electrograsp.cli import build_parser
-    from hil.runner import _cli_float
+    """The dry run starts ``electrograsp hil mock-lwr4 --initial Q...`` at the plan's first arm posture, each value
+    written as repr gives it. In exponent form a tiny negative joint value (a plan's A7 = -9.955e-18 rad) reads to
+    argparse as an option: the child died and the remote waited for it. The command line reads every value back
+    exactly (``numbers_as_positionals``)."""
+    from electrograsp.cli import build_parser, numbers_as_positionals
 
-    argv = ["hil", "mock-lwr4", "--remote", "127.0.0.1:49938", "--initial", *[_cli_float(x) for x in initial]]
-    assert build_parser().parse_args(argv).initial == [float(x) for x in initial]
+    argv = ["hil", "mock-lwr4", "--remote", "127.0.0.1:49938", "--initial", *[repr(float(x)) for x in initial]]
+    assert build_parser().parse_args(numbers_as_positionals(argv)).initial == [float(x) for x in initial]
 
 
 def test_a_mock_krc_process_that_died_is_named_in_the_failure():

@@ -15,7 +15,9 @@ library's INFO log. Printing and progress bars live here only; the library logs.
 from __future__ import annotations
 
 import argparse
+import decimal
 import logging
+import re
 import sys
 from collections.abc import Sequence
 
@@ -24,7 +26,8 @@ from ..errors import ElectrograspError
 from . import demo, field, verify
 from . import robots as robots_cli
 
-__all__ = ["EXIT_ERROR", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_OS_ERROR", "build_parser", "main"]
+__all__ = ["EXIT_ERROR", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_OS_ERROR", "build_parser", "main",
+           "numbers_as_positionals"]
 
 #: Exit statuses: success; a bad input or failed computation (ElectrograspError); a file-system error
 #: (OSError); interrupted by Ctrl-C.
@@ -80,10 +83,32 @@ def _log_handler(verbose: bool) -> tuple[logging.Logger, logging.Handler, int]:
     return logger, handler, previous
 
 
+#: What argparse itself reads as a negative number, not an option (its own test).
+_ARGPARSE_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$")
+
+
+def numbers_as_positionals(argv: Sequence[str]) -> list[str]:
+    """``argv`` with each negative number argparse would take for an option ("-1e-3", "-2.") written out
+    in positional notation ("-0.001", "-2"), the same value exactly; the rest (and all after "--") as is."""
+    out: list[str] = []
+    for k, tok in enumerate(argv):
+        if tok == "--":
+            return out + list(argv[k:])
+        if tok.startswith("-") and not _ARGPARSE_NEGATIVE.match(tok):
+            try:
+                value = decimal.Decimal(tok)
+            except decimal.InvalidOperation:
+                value = None
+            if value is not None and value.is_finite():
+                tok = format(value.normalize(), "f")
+        out.append(tok)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(numbers_as_positionals(sys.argv[1:] if argv is None else argv))
     logger, handler, previous = _log_handler(getattr(args, "verbose", False))
     try:
         return int(args.run(args) or EXIT_OK)
