@@ -18,6 +18,8 @@ import numpy as np
 from _common import Context, baked, charged, repeat, target
 from bench_bake import sample_away
 
+from electrograsp.electrostatics._shells import SHELL_LEVELS
+
 NAME = "lookup"
 log = logging.getLogger("bench.lookup")
 
@@ -45,15 +47,16 @@ OUTSIDE_BOXES = (0.6, 2.0)
 def _outside_points(b, n: int, rng) -> np.ndarray:
     """``n`` random points outside the grid box, within OUTSIDE_BOXES[1] box sizes of its centre."""
     lo, hi = b.bounds
-    p = 0.5 * (lo + hi) + rng.uniform(-1.0, 1.0, (200 * n, 3)) * OUTSIDE_BOXES[1] * (hi - lo)
-    far = np.abs(p - 0.5 * (lo + hi)) / (hi - lo)
+    centre = 0.5 * (lo + hi)
+    p = centre + rng.uniform(-1.0, 1.0, (200 * n, 3)) * OUTSIDE_BOXES[1] * (hi - lo)
+    far = np.abs(p - centre) / (hi - lo)
     return p[(b.lookup_status(p) == 2) & (far.max(axis=1) > OUTSIDE_BOXES[0])][:n]
 
 
 def _outside(b, p: np.ndarray, repeats: int, budget: float) -> dict[str, Any]:
     """Planning look-ups with Jacobians outside the box: shells (built first, timed) against none."""
     shells = []
-    for level in range(1, 4):
+    for level in range(1, SHELL_LEVELS + 1):
         t0 = time.perf_counter()
         b._shell(level)
         shells.append(time.perf_counter() - t0)
