@@ -21,8 +21,8 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
-from threadpoolctl import threadpool_limits
 
+from .._blas import blas_threads
 from ..errors import SolverError
 from . import _kernels as K
 from .geometry import TriangleGeometry
@@ -88,7 +88,7 @@ def solve_density(geom: TriangleGeometry, params: SolveParams = SolveParams()) -
     # A threaded LU (or GMRES's BLAS) sums in an order that depends on the thread count: the densities would differ
     # in their last bits between machines, and the planning and simulation downstream amplify that (a report from
     # charges solved on two threads differed from the one-thread report by one or two trials of ten).
-    with threadpool_limits(limits=SOLVE_BLAS_THREADS, user_api="blas"):
+    with blas_threads(SOLVE_BLAS_THREADS):
         if method == "direct":
             sol = _solve_direct(geom)
         else:

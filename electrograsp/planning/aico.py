@@ -33,6 +33,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._blas import single_blas_thread
 from ..errors import InvalidInputError, SolverError
 from . import _sweep_kernel
 from .task import Task
@@ -242,6 +243,7 @@ class Aico:
         return out
 
     # ------------------------------------------------------------------ the loop
+    @single_blas_thread
     def solve(self) -> AicoResult:
         """Run sweeps until a stopping rule fires; never returns NaN (SolverError instead)."""
         p = self.params

@@ -92,6 +92,7 @@ import numpy as np
 import pybullet as pb
 import trimesh
 
+from .._blas import single_blas_thread
 from .._cache import atomic_write_bytes
 from ..errors import ConfigError, InvalidInputError
 from ..kinematics.model import RobotModel
@@ -623,6 +624,7 @@ def _limited_step(jac: np.ndarray, err: np.ndarray, q: np.ndarray, lower: np.nda
     return np.clip(q + dq, lower, upper)
 
 
+@single_blas_thread
 def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh.Trimesh, world_from_object,
                  base_pose, *, obstacles: Sequence[Obstacle] = (), params: VerifyParams | None = None,
                  hand_joints: Sequence[int | str] | None = None, close_direction=None,

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._blas import single_blas_thread
 from ..errors import InvalidInputError
 from ..kinematics import Kinematics
 from ..kinematics.model import RobotModel
@@ -79,6 +80,7 @@ def _grasp_centre(robot: RobotModel) -> tuple[int, np.ndarray]:
     return robot.link_index(gc["link"]), np.asarray(gc["offset"], dtype=float)
 
 
+@single_blas_thread
 def fingertip_mapping(human: Encoding, pairs: tuple[PointPair, ...], robot: RobotModel, base_pose: np.ndarray,
                       q0: np.ndarray | None = None) -> np.ndarray:
     """Joints (S, n): the robot's points of ``pairs`` at the human's positions, per time slice of ``human``."""
@@ -179,6 +181,7 @@ def closing_direction(robot: RobotModel, joints: list[str] | None = None) -> np.
     return out
 
 
+@single_blas_thread
 def joint_mapping(human: Encoding, human_q: np.ndarray, human_model: RobotModel, robot: RobotModel,
                   base_pose: np.ndarray, q0: np.ndarray | None = None) -> np.ndarray:
     """Joints (S, n): hand joints copied from ``human_q (S, 26)`` (:data:`JOINT_MAPS`), the arm tracking the

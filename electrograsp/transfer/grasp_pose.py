@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._blas import single_blas_thread
 from ..errors import InvalidInputError
 from ..planning import Task
 from ..planning.maps import PotentialMap
@@ -354,6 +355,7 @@ def _least_squares(final, x0, lo, hi, evaluations: int, tolerance: float, postur
     return np.clip(x0 + sol.x, lo, hi)
 
 
+@single_blas_thread
 def solve_grasp_pose(tasks: list[Task], starts: list[np.ndarray], lower: np.ndarray, upper: np.ndarray,
                      steps: int, params: GraspPoseParams = GraspPoseParams()) -> GraspPose:  # noqa: B008 - frozen
     """The posture minimising the tasks' last-slice cost (``steps`` = T + 1 slices of their schedules) within

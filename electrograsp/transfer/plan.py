@@ -27,6 +27,7 @@ import numpy as np
 import trimesh
 
 from .. import robots
+from .._blas import single_blas_thread
 from .._cache import atomic_write_bytes
 from ..errors import InvalidInputError
 from ..kinematics import CollisionModel, Kinematics, obstacle_from_mesh
@@ -148,6 +149,7 @@ def _clear_start(model: RobotModel, q0: np.ndarray, scene: list, clearance: floa
     return q
 
 
+@single_blas_thread
 def executed_trajectory(model: RobotModel, q: np.ndarray, mesh: trimesh.Trimesh, object_from_base: np.ndarray,
                         table_z: float, obstacles: list[trimesh.Trimesh] = (),
                         params: ApproachParams = ApproachParams(),  # noqa: B008 - frozen
@@ -339,6 +341,7 @@ def _restart_open(pose: GraspPose, tasks: list[Task], model: RobotModel, kin: Ki
     return replace(best, start_costs=costs, seconds=seconds)
 
 
+@single_blas_thread
 def plan_transfer(demo: Demonstration, robot: str | RobotModel, field_,
                   profile: TransferProfile = TransferProfile(),  # noqa: B008 - frozen
                   *, object_mesh: trimesh.Trimesh | None = None, obstacles: list[trimesh.Trimesh] = (),
