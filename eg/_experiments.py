@@ -106,13 +106,22 @@ class Context:
         return self.fields[key]
 
 
+def session_field_key(exp: Experiment) -> str:
+    """The key of the field of the object ``exp``'s session was demonstrated on (Context.fields)."""
+    return f"session:{exp.session}"
+
+
+def target_field_key(exp: Experiment) -> str:
+    """The key of the field of the object the robot grasps: the session's own, or a library object's name."""
+    return session_field_key(exp) if exp.target is None else exp.target
+
+
 def target_mesh(ctx: Context, exp: Experiment):
-    """The object the robot grasps (object frame) and the session it was demonstrated in."""
+    """The object the robot grasps (object frame) and its field's key (:func:`target_field_key`)."""
     from electrograsp.objects import named
 
-    s = ctx.session(exp.session)
-    return (s.object_mesh.copy(), f"session:{exp.session}") if exp.target is None else (named(exp.target),
-                                                                                         exp.target)
+    mesh = ctx.session(exp.session).object_mesh.copy() if exp.target is None else named(exp.target)
+    return mesh, target_field_key(exp)
 
 
 def perturbation(seed: int) -> np.ndarray:
@@ -175,7 +184,7 @@ def run_trial(ctx: Context, exp: Experiment, method: str, seed: int, *, render: 
     steps = prof.T + 1
     key = (exp.session, steps)
     if key not in ctx.encodings:  # the demonstration in its own object's field
-        ctx.encodings[key] = encode_demonstration(demo, ctx.field(f"session:{exp.session}", session.object_mesh),
+        ctx.encodings[key] = encode_demonstration(demo, ctx.field(session_field_key(exp), session.object_mesh),
                                                   steps)
     human, qh = ctx.encodings[key]
     mesh, mesh_key = target_mesh(ctx, exp)
@@ -424,7 +433,7 @@ def _field_owners(experiments) -> list[tuple[Experiment, bool]]:
     use, first use first."""
     seen, owners = set(), []
     for exp in experiments:
-        for target, key in ((False, f"session:{exp.session}"), (True, exp.target or f"session:{exp.session}")):
+        for target, key in ((False, session_field_key(exp)), (True, target_field_key(exp))):
             if key not in seen:
                 seen.add(key)
                 owners.append((exp, target))
@@ -444,7 +453,7 @@ def _bake_worker(args) -> None:
         mesh, key = target_mesh(ctx, exp)
         ctx.field(key, mesh)
     else:
-        ctx.field(f"session:{exp.session}", ctx.session(exp.session).object_mesh)
+        ctx.field(session_field_key(exp), ctx.session(exp.session).object_mesh)
 
 
 def run_all(out: Path, *, experiments=EXPERIMENTS, seeds: int = 10, quick: bool = False, workers: int = 2,

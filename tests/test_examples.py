@@ -195,3 +195,17 @@ def test_trial_warnings_go_into_the_record(tmp_path):
     assert root.handlers == before  # the worker's handlers are gone again
     md, _ = x.write_report(tmp_path, [rec], {"seeds": 1})
     assert "## Warnings" in md.read_text() and "trial broken" in md.read_text()
+
+
+def test_each_field_the_trials_use_is_baked_once_by_its_first_user():
+    """The bake step before the trials: one job per distinct field, each keyed as the trials look it up (a field
+    baked under another key would be charged and baked again by every worker's first trial)."""
+    ex = _experiments_module()
+    owners = ex._field_owners(ex.EXPERIMENTS)
+    keys = [ex.target_field_key(e) if target else ex.session_field_key(e) for e, target in owners]
+    used = {k for e in ex.EXPERIMENTS for k in (ex.session_field_key(e), ex.target_field_key(e))}
+    assert len(keys) == len(set(keys)) and set(keys) == used
+    # the grasped objects (the spray bottle's session, the can, the sphere) and each session's own (its encoding)
+    assert {"soda_can", "sphere", "session:spray_bottle"} <= used
+    for e in ex.EXPERIMENTS:
+        assert ex.target_field_key(e) == (e.target or ex.session_field_key(e))
