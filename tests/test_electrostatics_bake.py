@@ -243,6 +243,44 @@ def test_beyond_the_last_shell_the_multipole_field_is_used(baked_sphere, sphere3
 
 
 # ---------------------------------------------------------------------------------------- Jacobians
+def _outside_planning(b: BakedField, p: np.ndarray) -> tuple[np.ndarray, ...]:
+    uvp, jac = b.coordinates_and_jacobian(p, exact_near=False)
+    e, de = b.field_and_jacobian(p, exact_near=False)
+    return uvp, jac, e, de
+
+
+def test_far_field_shells_are_persisted_with_the_bake_and_read_back_bit_for_bit(sphere3, tmp_path):
+    """A bake that writes its cache entry builds every shell first and the entry carries them: a process that
+    reads it looks up outside the box with the very bits a field that builds its shells lazily gives, without
+    building any. A file whose shell layout is not this code's keeps none, and builds them on use."""
+    fresh = bake(sphere3, params=SMALL, cache=False)
+    assert fresh._shells == []  # no cache entry to write: built on first use
+    bake(sphere3, params=SMALL, cache=tmp_path)
+    path = _the_file(tmp_path)
+    read = bake(sphere3, params=SMALL, cache=tmp_path)
+    assert read.from_cache and [sh.level for sh in read._shells] == list(range(1, SHELL_LEVELS + 1))
+    p = np.vstack([shell_points(fresh, level, np.random.default_rng(20 + level), 40)
+                   for level in range(1, SHELL_LEVELS + 1)])
+    want = _outside_planning(fresh, p)
+    assert len(fresh._shells) == SHELL_LEVELS
+    for a, b in zip(_outside_planning(read, p), want, strict=True):
+        np.testing.assert_array_equal(a, b)
+    for mine, theirs in zip(read._shells, fresh._shells, strict=True):
+        for name in ("origin", "inv_h", "shape", "phie", "dirs"):
+            np.testing.assert_array_equal(getattr(mine, name), getattr(theirs, name))
+    # another shell resolution in the file's record: not used
+    from electrograsp import _cache
+
+    arrays, meta = _cache.load_entry(path, None)
+    meta["shells"]["resolution"] += 2
+    other = tmp_path / "other.npz"
+    _cache.save_entry(other, meta.pop("key"), arrays, {k: v for k, v in meta.items() if k != "digest"})
+    stale = BakedField.load(other, obj=sphere3)
+    assert stale._shells == []
+    for a, b in zip(_outside_planning(stale, p), want, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 @pytest.fixture(scope="module")
 def cell_points(baked_sphere):
     return cell_interior_points(baked_sphere, np.random.default_rng(11), 150)

@@ -9,8 +9,9 @@ relative error in every shell (measured around a sphere, the same in each: phi m
 directions 1.5e-4 rad). Its nodes hold the planning-mode values the look-up had before the shell existed
 (the grid inside the grid box, the inner shells, the multipole field beyond), so a look-up crossing a
 shell's face changes by no more than the outer shell's interpolation error there (~1e-3 in phi). A shell
-is built the first time a look-up lands in it (1-2 s on one core) and kept with the field; beyond the
-last shell the per-point evaluation stays.
+is built the first time a look-up lands in it (1-2 s on one core) and kept with the field, or read from the bake's
+cache entry (:func:`.bake.bake` builds them all before it writes one); beyond the last shell the per-point
+evaluation stays.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SHELL_LEVELS", "SHELL_RESOLUTION", "Shell", "build_shell"]
+__all__ = ["SHELL_LEVELS", "SHELL_RESOLUTION", "Shell", "build_shell", "shell_frame", "shell_from_values"]
 
 #: Number of nested shells (the last spans 2^SHELL_LEVELS grid boxes; beyond it, per-point evaluation).
 SHELL_LEVELS = 3
@@ -50,19 +51,32 @@ class Shell:
 Evaluate = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
+def shell_frame(bounds: np.ndarray, level: int, resolution: int = SHELL_RESOLUTION) -> tuple[np.ndarray, np.ndarray]:
+    """Shell ``level``'s first node ``origin (3,)`` [m] and node ``spacing (3,)`` [m] around the grid box
+    ``bounds (2, 3)`` [m]."""
+    centre = bounds.mean(axis=0)
+    half = 0.5 * (bounds[1] - bounds[0]) * 2.0**level
+    return centre - half, 2.0 * half / (resolution - 1)
+
+
+def shell_from_values(level: int, origin: np.ndarray, spacing: np.ndarray, phie: np.ndarray,
+                      dirs: np.ndarray) -> Shell:
+    """A shell from its node values ``phie (n, n, n, 4)`` [V, V/m] and ``dirs (n, n, n, 3)`` (as built, or as
+    persisted with the bake)."""
+    n = phie.shape[0]
+    return Shell(level, np.asarray(origin, np.float64), 1.0 / np.asarray(spacing, np.float64),
+                 np.full(3, n, dtype=np.int64), np.ascontiguousarray(phie, np.float64),
+                 np.ascontiguousarray(dirs, np.float64), np.zeros((n, n, n), dtype=np.bool_),
+                 np.zeros((n - 1, n - 1, n - 1), dtype=np.bool_))
+
+
 def build_shell(bounds: np.ndarray, level: int, evaluate: Evaluate, resolution: int = SHELL_RESOLUTION) -> Shell:
     """Shell ``level`` around the grid box ``bounds (2, 3)`` [m]; ``evaluate(nodes (n, 3))`` returns
     phi (n,), E (n, 3) and unit far directions (n, 3) as the look-up gives them without this shell."""
-    centre = bounds.mean(axis=0)
-    half = 0.5 * (bounds[1] - bounds[0]) * 2.0**level
-    shape = np.full(3, resolution, dtype=np.int64)
-    spacing = 2.0 * half / (resolution - 1)
-    origin = centre - half
+    origin, spacing = shell_frame(bounds, level, resolution)
     axes = [origin[i] + spacing[i] * np.arange(resolution) for i in range(3)]
     nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     phi, field, dirs = evaluate(nodes)
-    phie = np.column_stack([phi, field]).reshape(resolution, resolution, resolution, 4)
     n = resolution
-    return Shell(level, origin, 1.0 / spacing, shape, np.ascontiguousarray(phie),
-                 np.ascontiguousarray(dirs.reshape(n, n, n, 3)), np.zeros((n, n, n), dtype=np.bool_),
-                 np.zeros((n - 1, n - 1, n - 1), dtype=np.bool_))
+    return shell_from_values(level, origin, spacing, np.column_stack([phi, field]).reshape(n, n, n, 4),
+                             dirs.reshape(n, n, n, 3))

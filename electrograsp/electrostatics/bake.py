@@ -77,6 +77,7 @@ def bake(obj: ChargedObject, resolution: int | None = None, *, params: BakeParam
             log.warning("rebuilding the baked field: %s", exc)
     field = _bake(obj, params, progress)
     if path is not None:
+        field.build_far_field()  # into the cache entry: every process that reads it would build them again
         field.save(path, key=key)
     return field
 

@@ -174,6 +174,30 @@ class BakedField:
                       time.perf_counter() - t0)
         return self._shells[level - 1]
 
+    def build_far_field(self) -> None:
+        """Build every far-field shell now (otherwise each is built by the first look-up that lands in it):
+        before a save, so that the file carries them and each process that loads it skips the build."""
+        self._shell(_shells.SHELL_LEVELS)
+
+    def _shell_arrays(self) -> dict[str, np.ndarray]:
+        return {k: v for sh in self._shells for k, v in ((f"shell{sh.level}_phie", sh.phie),
+                                                          (f"shell{sh.level}_dirs", sh.dirs))}
+
+    def _restore_shells(self, arrays, meta: dict) -> None:
+        """The persisted shells, if they are this code's (levels and resolution) around this grid box: the nodes'
+        frame is recomputed from the box, so a file whose box or shell layout differs keeps none (they are
+        rebuilt on use)."""
+        info = meta.get("shells") or {}
+        if info.get("resolution") != _shells.SHELL_RESOLUTION:
+            return
+        n = _shells.SHELL_RESOLUTION
+        for level in range(1, min(int(info.get("levels", 0)), _shells.SHELL_LEVELS) + 1):
+            phie, dirs = arrays.get(f"shell{level}_phie"), arrays.get(f"shell{level}_dirs")
+            if phie is None or dirs is None or phie.shape != (n, n, n, 4) or dirs.shape != (n, n, n, 3):
+                break
+            origin, spacing = _shells.shell_frame(self.bounds, level)
+            self._shells.append(_shells.shell_from_values(level, origin, spacing, phie, dirs))
+
     def _far_from_all(self, pts: np.ndarray) -> np.ndarray:
         """(n,) True where a point is beyond every triangle's near radius (there the point-charge sum is
         the split evaluation's far part, and its Jacobian has a closed form)."""
@@ -406,7 +430,7 @@ class BakedField:
                 "phie": self.phie, "directions": self.directions, "projection": self.projection,
                 "inside": self.inside_nodes, "near": self.near, "flagged": self.flagged_nodes,
                 "exit_origin": eo, "exit_inv_h": ei, "exit_shape": es, "exit_directions": ed,
-                "saddles": self.obj.saddles()}
+                "saddles": self.obj.saddles(), **self._shell_arrays()}
 
     def save(self, path, *, key: str | None = None) -> Path:
         """Write the field to ``path`` (.npz) atomically, with a digest that :meth:`load` verifies."""
@@ -417,6 +441,7 @@ class BakedField:
         meta = {"bake_params": self.params.to_dict(), "solve_params": self.obj.solve_params.to_dict(),
                 "line_params": self.obj.line_params.to_dict(), "interior_length": self.obj.interior_length,
                 "name": self.obj.name, "info": self.info,
+                "shells": {"levels": len(self._shells), "resolution": _shells.SHELL_RESOLUTION},
                 "solution": {"residual": s.residual, "method": s.method, "iterations": s.iterations,
                              "seconds": s.seconds}}
         _cache.save_entry(path, key or bake_key(self.obj, self.params), self._arrays(), meta)
@@ -443,10 +468,12 @@ class BakedField:
                 obj.__dict__["_saddles"] = np.zeros((0, 3))
             exitmap = (arrays["exit_origin"], arrays["exit_inv_h"], arrays["exit_shape"].astype(np.int64),
                        np.ascontiguousarray(arrays["exit_directions"]), True)
-            return cls(obj, BakeParams.from_dict(meta["bake_params"]), origin=arrays["origin"],
-                       spacing=arrays["spacing"], shape=arrays["shape"], phie=arrays["phie"],
-                       directions=arrays["directions"], projection=arrays["projection"], inside=arrays["inside"],
-                       near=arrays["near"], flagged=arrays["flagged"], exitmap=exitmap, info=meta.get("info", {}))
+            field = cls(obj, BakeParams.from_dict(meta["bake_params"]), origin=arrays["origin"],
+                        spacing=arrays["spacing"], shape=arrays["shape"], phie=arrays["phie"],
+                        directions=arrays["directions"], projection=arrays["projection"], inside=arrays["inside"],
+                        near=arrays["near"], flagged=arrays["flagged"], exitmap=exitmap, info=meta.get("info", {}))
+            field._restore_shells(arrays, meta)
+            return field
         except (KeyError, TypeError, ValueError) as exc:
             raise CacheError(f"baked field {path} is incomplete or malformed: {exc}") from exc
 
