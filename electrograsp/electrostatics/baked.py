@@ -5,9 +5,9 @@ cell away from the surface interpolates; a look-up in a near-surface cell (it st
 surface) or outside the box falls back to exact evaluation by the charged object (the near/far split
 for phi and E, a field-line trace for d and the projection), so values are never worse than the
 grid's resolution allows. Planning look-ups (``exact_near=False``) interpolate near-surface cells too,
-and outside the box read nested far-field shells (:mod:`._shells`, built on first use). Directions are
-interpolated as vectors and renormalised, so u never wraps inside a cell; (u, v) follow from d, and
-their Jacobians from d's.
+and outside the box read nested far-field shells (:mod:`._shells`: built on first use, or read with a
+cached bake, which carries them). Directions are interpolated as vectors and renormalised, so u never
+wraps inside a cell; (u, v) follow from d, and their Jacobians from d's.
 
 Jacobians are with respect to the point [per m]: ``potential_jacobian (n, 3)`` = -E (the interpolated
 field, smoother than differentiating the trilinear phi), ``field_jacobian (n, 3, 3)`` [i, j] = dE_i/dx_j,
