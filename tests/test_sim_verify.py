@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import math
 
 import cv2
 import numpy as np
@@ -482,8 +483,33 @@ def test_params_are_validated_and_round_trip():
     for bad in ({"grip_squeeze": -0.1}, {"grip_squeeze": float("nan")}, {"wedge_slope": 1.5}):
         with pytest.raises(ConfigError, match=next(iter(bad))):
             VerifyParams(**bad)
-    loose = dataclasses.replace(FAST, grip_squeeze=None)
+    loose = dataclasses.replace(FAST, grip_squeeze=None, contact_timestep=None)
     assert VerifyParams.from_dict(json.loads(json.dumps(loose.to_dict()))) == loose
+    for bad in (0.0, -1e-3, float("nan"), "fine"):
+        with pytest.raises(ConfigError, match="contact_timestep"):
+            VerifyParams(contact_timestep=bad)
+
+
+def test_the_contact_step_keeps_the_protocols_durations(sdh, good):
+    """From the closing on the world steps at ``contact_timestep``: the same simulated durations (settle, the
+    plan, the closing, the lift profile) in more steps; with the contact step equal to the step, the very run
+    of a single step throughout."""
+    from electrograsp.sim.verify import _rise_profile
+
+    n_app = math.ceil((len(_sdh_plan(sdh, _sdh_closed(sdh))) - 1) * 0.0025 / FAST.timestep - 1e-9)
+    n_before, before_s = round(FAST.settle_s / FAST.timestep) + n_app, FAST.settle_s + n_app * FAST.timestep
+    for res, dt in ((good, FAST.contact_timestep), (_run_sdh(sdh, _sdh_closed(sdh),
+                                                            dataclasses.replace(FAST, contact_timestep=None)),
+                                                   FAST.timestep)):
+        rise = len(_rise_profile(FAST, dt)[0]) * dt
+        assert res.sim_time == pytest.approx(before_s + res.closing_time + rise, abs=1e-9)
+        assert res.steps == n_before + round((res.sim_time - before_s) / dt)
+    same = _run_sdh(sdh, _sdh_closed(sdh), dataclasses.replace(FAST, contact_timestep=None)).to_dict()
+    alike = _run_sdh(sdh, _sdh_closed(sdh), dataclasses.replace(FAST, contact_timestep=FAST.timestep)).to_dict()
+    for d in (same, alike):
+        d.pop("wall_time")
+        d.pop("params")
+    assert same == alike
 
 
 # ------------------------------------------------------------------------------------------ scene
@@ -534,8 +560,9 @@ def test_rendering_writes_frames_a_video_and_the_result(sdh, tmp_path):
     (tmp_path / "frames").mkdir()
     (tmp_path / "frames" / "frame_99999.png").write_bytes(b"stale")
     res = _run_sdh(sdh, _sdh_closed(sdh), params=params, out_dir=tmp_path)
-    every = round(1 / (params.fps * params.timestep))
-    n_frames = res.steps // every
+    # a frame every 1 / fps simulated seconds, whatever the step (the contact phases step twice as often)
+    n_frames = int(cv2.VideoCapture(res.video).get(cv2.CAP_PROP_FRAME_COUNT))
+    assert abs(n_frames - res.sim_time * params.fps) <= 1
     assert len(res.frames) == -(-n_frames // params.png_stride) + ((n_frames - 1) % params.png_stride != 0)
     assert sorted(p.name for p in (tmp_path / "frames").iterdir()) == sorted(p.split("/")[-1] for p in res.frames)
     img = cv2.imread(res.frames[-1])

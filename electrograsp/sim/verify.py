@@ -13,12 +13,12 @@
 The protocol (``VerifyParams`` holds every number; the run is step-counted and deterministic, no
 real-time sleeps; every pose is in the WORLD frame, z up, a table top at z = 0):
 
-1. **World.** PyBullet DIRECT at a fixed step ``timestep`` with gravity; a static table (a box whose top
-   is z = 0, under the object) and a floor 0.75 m below it; the object at ``world_from_object`` with
-   ``object_mass`` (uniform density, the mesh's exact inertia) and ``object_friction``; its collision
-   shape the mesh's convex hull if the mesh is convex, else a V-HACD decomposition (see
-   :mod:`._scene`; concavities such as the spray bottle's finger gap stay open); static obstacles; the
-   robot at ``base_pose`` with its joints reset to ``q_plan[0]``. A robot with arm joints has a fixed
+1. **World.** PyBullet DIRECT at a fixed step ``timestep`` (from the closing on, ``contact_timestep``) with
+   gravity; a static table (a box whose top is z = 0, under the object) and a floor 0.75 m below it; the
+   object at ``world_from_object`` with ``object_mass`` (uniform density, the mesh's exact inertia) and
+   ``object_friction``; its collision shape the mesh's convex hull if the mesh is convex, else a V-HACD
+   decomposition (see :mod:`._scene`; concavities such as the spray bottle's finger gap stay open); static
+   obstacles; the robot at ``base_pose`` with its joints reset to ``q_plan[0]``. A robot with arm joints has a fixed
    base; a bare hand (every actuated joint a hand joint) floats, held at ``base_pose`` by a fixed
    constraint that later lifts it.
 2. **Settle** ``settle_s``: the robot holds ``q_plan[0]``, the object comes to rest on the table.
@@ -151,8 +151,8 @@ IK_DAMPING = 1e-3
 IK_ITERATIONS = 2
 #: A body farther than this from the origin, or non-finite, means the simulation blew up [m].
 DIVERGED = 100.0
-#: With stop_when_dropped, the lift checks for a lost object every this many steps (0.1 s at 240 Hz).
-DROP_CHECK_STEPS = 24
+#: With stop_when_dropped, the lift checks for a lost object this often [s].
+DROP_CHECK_S = 0.1
 #: Height of the floor under the table [m] (a 75 cm table): an object that falls off lands there.
 FLOOR_Z = -0.75
 #: A lift IK residual above this fails the grasp: the arm cannot raise the palm as asked [m].
@@ -165,7 +165,11 @@ DEFAULT_CLOSE_FORCE_SCALE = 0.5
 class VerifyParams:
     """Every number of the verification protocol (see the module docstring); validated on construction."""
 
-    timestep: float = 1.0 / 240.0  # [s] fixed simulation step (PyBullet's default)
+    timestep: float = 1.0 / 240.0  # [s] fixed simulation step (PyBullet's default) of the settle and the approach
+    contact_timestep: float | None = 1.0 / 480.0  # [s] step of the closing, lift, hold and shake, where the hand
+    #   holds the object: at 1/240 s the constraint solver let the Metamorphic's small finger links leave their
+    #   joint limits under the grip, by up to 0.5 rad (index PIP at -0.5, its limit 0; DIPs at 1.70 of 1.57), and
+    #   the bottle slipped out (poses 4 and 6 of 10); at 1/480 s they held. None: ``timestep`` throughout
     gravity: float = -9.81  # [m/s^2] along world z
     solver_iterations: int = 150  # PyBullet constraint solver iterations per step (default 50; more: stiffer grasps)
     object_mass: float = 0.35  # [kg] (a full soda can)
@@ -247,6 +251,11 @@ class VerifyParams:
                               f"{self.close_force_scale!r}")
         if not math.isfinite(self.gravity):
             raise ConfigError(f"VerifyParams.gravity must be finite, got {self.gravity!r}")
+        if self.contact_timestep is not None and not (isinstance(self.contact_timestep, int | float)
+                                                      and math.isfinite(self.contact_timestep)
+                                                      and self.contact_timestep > 0):
+            raise ConfigError(f"VerifyParams.contact_timestep must be None or a positive finite step [s], got "
+                              f"{self.contact_timestep!r}")
         for name in ("solver_iterations", "min_contact_links", "png_stride"):
             v = getattr(self, name)
             if not isinstance(v, int) or v < 1:
@@ -485,9 +494,9 @@ def _min_jerk(s: np.ndarray) -> np.ndarray:
     return 10 * s**3 - 15 * s**4 + 6 * s**5
 
 
-def _rise_profile(p: VerifyParams) -> tuple[np.ndarray, dict[str, int]]:
-    """World-z offsets (K,) [m] of the grasp centre after each step of lift, hold, shake and final rest."""
-    dt = p.timestep
+def _rise_profile(p: VerifyParams, dt: float) -> tuple[np.ndarray, dict[str, int]]:
+    """World-z offsets (K,) [m] of the grasp centre after each step ``dt`` [s] of lift, hold, shake and final
+    rest."""
     n_lift = max(1, round(p.lift_height / p.lift_speed / dt)) if p.lift_height > 0 else 0
     n_hold, n_shake, n_final = round(p.hold_s / dt), round(p.shake_s / dt), round(p.final_s / dt)
     lift = p.lift_height * _min_jerk(np.arange(1, n_lift + 1) / n_lift) if n_lift else np.zeros(0)
@@ -505,14 +514,32 @@ class _Sim:
         self.c, self.model, self.p = client, model, params
         self.has_arm = has_arm
         self.steps = 0
+        self.time = 0.0  # [s] simulated
+        self.dt = params.timestep  # [s] the current step
         self.recorder: FrameRecorder | None = None
-        self.render_every = 1
+        self.render_every = 1  # steps per rendered frame
+        self._since_frame = 0
 
     def step(self) -> None:
         self.c.stepSimulation()
         self.steps += 1
-        if self.recorder is not None and self.steps % self.render_every == 0:
-            self.recorder.capture()
+        self.time += self.dt
+        if self.recorder is not None:
+            self._since_frame += 1
+            if self._since_frame >= self.render_every:
+                self.recorder.capture()
+                self._since_frame = 0
+
+    def frame_stride(self, dt: float) -> int:
+        """Steps of ``dt`` [s] per rendered frame (``fps`` frames per simulated second)."""
+        return max(1, round(1.0 / (self.p.fps * dt)))
+
+    def set_timestep(self, dt: float) -> None:
+        """Step at ``dt`` [s] from now on (the frames keep their rate per simulated second)."""
+        if dt != self.dt:
+            self.c.setTimeStep(dt)
+            self.dt = dt
+            self.render_every = self.frame_stride(dt)
 
     def joint_q(self) -> tuple[np.ndarray, np.ndarray]:
         states = self.c.getJointStates(self.robot.body, list(self.robot.actuated))
@@ -687,7 +714,7 @@ def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh
         if text:
             log.debug("PyBullet output while building the world:\n%s", text)
         if p.render or p.video:
-            sim.render_every = max(1, round(1.0 / (p.fps * p.timestep)))
+            sim.render_every = sim.frame_stride(p.timestep)
             target = sim.object_pose()[:3, 3] + [0.0, 0.0, p.lift_height / 2]  # the object, halfway up
             sim.recorder = FrameRecorder(client, p.camera, target, out, fps=1.0 / (sim.render_every * p.timestep),
                                          png=p.render, video=p.video, png_stride=p.png_stride)
@@ -714,7 +741,7 @@ def _collision_reason(collision: CollisionReport) -> str:
 
 def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, hand: tuple[int, ...],
          arm: np.ndarray, direction: np.ndarray) -> VerifyResult:
-    c, p, model, dt = sim.c, sim.p, sim.model, sim.p.timestep
+    c, p, model, dt = sim.c, sim.p, sim.model, sim.dt
     n = model.dof
     every = np.arange(n)
     effort = model.effort
@@ -796,9 +823,12 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
             tracking_error_max=err_max, tracking_error_rms=math.sqrt(err_sq / (n_app * n)),
             tracking_error_final=err_final, tracking_error_joint=model.actuated[err_joint], closing_joints=(),
             closing_time=0.0, closing_stalled=False, closed_links=(), grip="", lift_ik_error=nan,
-            object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0)
+            object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.time, wall_time=0.0)
 
-    # 4. close
+    # 4. close (from here on the hand holds the object: the contact step)
+    if p.contact_timestep is not None:
+        sim.set_timestep(p.contact_timestep)
+        dt = sim.dt
     closing = np.flatnonzero(direction != 0)
     close_target = qf.copy()
     close_target[closing] = np.clip(qf[closing] + p.close_offset * direction[closing], model.lower[closing],
@@ -836,11 +866,12 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
     closed_table_force = net_force(contacts_between(c, sim.table, sim.obj))
 
     # 5. lift, hold, shake
-    rise, phases = _rise_profile(p)
+    rise, phases = _rise_profile(p, dt)
+    drop_every = max(1, round(DROP_CHECK_S / dt))
     ik_err = 0.0
 
     def dropped(k: int) -> bool:
-        if not p.stop_when_dropped or k % DROP_CHECK_STEPS:
+        if not p.stop_when_dropped or k % drop_every:
             return False
         rel = np.linalg.inv(sim.palm_pose()) @ sim.object_pose()
         return (np.linalg.norm(rel[:3, 3] - rel_close[:3, 3]) > p.max_displacement
@@ -932,7 +963,7 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
         tracking_error_joint=model.actuated[err_joint], closing_joints=tuple(model.actuated[i] for i in closing),
         closing_time=closing_time, closing_stalled=stalled, closed_links=closed_links, grip=grip,
         lift_ik_error=ik_err,
-        object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.steps * dt, wall_time=0.0,
+        object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.time, wall_time=0.0,
         closed_contacts=closed_contacts, closed_table_force=closed_table_force, diagnosis=diagnosis,
         motion_by_phase=motion)
 
