@@ -397,6 +397,23 @@ def test_an_arm_with_a_hand_grips_with_the_hands_torque(arm_hand, hand):
     assert robots.load(arm_hand).grip_torque_scale == robots.load(hand).grip_torque_scale
 
 
+@pytest.mark.parametrize("value", [0.0, -1e-3, 1e-4, 0.02, "fine", True])
+def test_a_contact_timestep_outside_its_range_is_refused(value):
+    folder = robots.robots_dir() / "kcl_metamorphic"
+    config = {**yaml.safe_load((folder / "robot.yaml").read_text()), "contact_timestep": value}
+    with pytest.raises(ConfigError, match="contact_timestep must be a step in"):
+        load_model(folder, config=config)
+
+
+@pytest.mark.parametrize("arm_hand, hand", [("lwr4_sdh", "schunk_sdh"), ("lwr4_shadow", "shadow_hand"),
+                                            ("lwr4_metamorphic", "kcl_metamorphic")])
+def test_an_arm_with_a_hand_steps_its_contacts_as_the_hand_does(arm_hand, hand):
+    assert robots.load("kuka_lwr4").contact_timestep is None
+    assert robots.load(arm_hand).contact_timestep == robots.load(hand).contact_timestep
+    # the Metamorphic's light finger links need the finer step (its README); the others keep the verification's
+    assert (robots.load(hand).contact_timestep is not None) == (hand == "kcl_metamorphic")
+
+
 def test_editing_a_hand_reloads_the_arm_with_that_hand(tmp_path, monkeypatch):
     # the composition takes keys from its parts' robot.yaml: the model cache must notice an edit there
     for name in ("kuka_lwr4", "schunk_sdh", "lwr4_sdh"):

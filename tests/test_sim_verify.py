@@ -492,23 +492,23 @@ def test_params_are_validated_and_round_trip():
 
 def test_the_contact_step_keeps_the_protocols_durations(sdh, good):
     """From the closing on the world steps at ``contact_timestep``: the same simulated durations (settle, the
-    plan, the closing, the lift profile) in more steps; with the contact step equal to the step, the very run
-    of a single step throughout."""
+    plan, the closing, the lift profile) in more steps; with the contact step equal to the step (the SDH's own,
+    None), the very run of a single step throughout, and the result records the step used."""
     from electrograsp.sim.verify import _rise_profile
 
     n_app = math.ceil((len(_sdh_plan(sdh, _sdh_closed(sdh))) - 1) * 0.0025 / FAST.timestep - 1e-9)
     n_before, before_s = round(FAST.settle_s / FAST.timestep) + n_app, FAST.settle_s + n_app * FAST.timestep
-    for res, dt in ((good, FAST.contact_timestep), (_run_sdh(sdh, _sdh_closed(sdh),
-                                                            dataclasses.replace(FAST, contact_timestep=None)),
-                                                   FAST.timestep)):
+    fine = dataclasses.replace(FAST, contact_timestep=FAST.timestep / 2)
+    assert sdh.contact_timestep is None  # the SDH steps at the verification's step throughout by default
+    for res, dt in ((_run_sdh(sdh, _sdh_closed(sdh), fine), fine.contact_timestep), (good, FAST.timestep)):
         rise = len(_rise_profile(FAST, dt)[0]) * dt
         assert res.sim_time == pytest.approx(before_s + res.closing_time + rise, abs=1e-9)
         assert res.steps == n_before + round((res.sim_time - before_s) / dt)
-    same = _run_sdh(sdh, _sdh_closed(sdh), dataclasses.replace(FAST, contact_timestep=None)).to_dict()
+    same = good.to_dict()
     alike = _run_sdh(sdh, _sdh_closed(sdh), dataclasses.replace(FAST, contact_timestep=FAST.timestep)).to_dict()
+    assert same["params"]["contact_timestep"] == alike["params"]["contact_timestep"] == FAST.timestep
     for d in (same, alike):
         d.pop("wall_time")
-        d.pop("params")
     assert same == alike
 
 

@@ -76,8 +76,9 @@ def compose_config(folder: Path, config: dict, robots_dir: Path) -> dict:
         merged["home"] = {**(arm_cfg.get("home") or {}), **(hand_cfg.get("home") or {})}
     if "finger_map" not in config:
         merged["finger_map"] = hand_cfg.get("finger_map", {})
-    if "grip_torque_scale" not in config and "grip_torque_scale" in hand_cfg:  # the hand's grip, not the arm's
-        merged["grip_torque_scale"] = hand_cfg["grip_torque_scale"]
+    for key in ("grip_torque_scale", "contact_timestep"):  # the hand's grip and its contact step, not the arm's
+        if key not in config and key in hand_cfg:
+            merged[key] = hand_cfg[key]
     adapter = spec.get("adapter", {}) or {}
     for key in ("xyz", "rpy"):
         arr = np.asarray(adapter.get(key, (0, 0, 0)), dtype=float)

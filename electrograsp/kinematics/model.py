@@ -82,6 +82,8 @@ class RobotModel:
     scale: float = 1.0  # body lengths relative to the URDF file (hand length scaling)
     grip_torque_scale: float | None = None  # robot.yaml's grip_torque_scale: the closing torque of the hand's grip
     #   as a fraction of each closing joint's URDF effort (None: the verification's default)
+    contact_timestep: float | None = None  # robot.yaml's contact_timestep [s]: the verification's step once the hand
+    #   holds the object, for a hand whose light links need a finer one (None: the verification's step)
 
     @property
     def dof(self) -> int:
@@ -263,7 +265,21 @@ def load_model(folder: str | Path, *, config: dict | None = None, scale: float =
                        velocity, effort, acc, jerk, home, tuple(points), proxy, finger_map)
     model.scale = scale
     model.grip_torque_scale = _grip_torque_scale(name, config.get("grip_torque_scale"))
+    model.contact_timestep = _contact_timestep(name, config.get("contact_timestep"))
     return model
+
+
+#: The finest contact step a robot.yaml may ask for [s] (1/2000 s: a 4x finer step than any bundled hand needs).
+MIN_CONTACT_TIMESTEP = 5e-4
+
+
+def _contact_timestep(name: str, value) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not MIN_CONTACT_TIMESTEP <= value <= 0.01:
+        raise ConfigError(f"{name}: contact_timestep must be a step in [{MIN_CONTACT_TIMESTEP}, 0.01] s, "
+                          f"got {value!r}")
+    return float(value)
 
 
 def _grip_torque_scale(name: str, value) -> float | None:

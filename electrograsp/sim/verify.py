@@ -166,10 +166,9 @@ class VerifyParams:
     """Every number of the verification protocol (see the module docstring); validated on construction."""
 
     timestep: float = 1.0 / 240.0  # [s] fixed simulation step (PyBullet's default) of the settle and the approach
-    contact_timestep: float | None = 1.0 / 480.0  # [s] step of the closing, lift, hold and shake, where the hand
-    #   holds the object: at 1/240 s the constraint solver let the Metamorphic's small finger links leave their
-    #   joint limits under the grip, by up to 0.5 rad (index PIP at -0.5, its limit 0; DIPs at 1.70 of 1.57), and
-    #   the bottle slipped out (poses 4 and 6 of 10); at 1/480 s they held. None: ``timestep`` throughout
+    contact_timestep: float | None = None  # [s] step of the closing, lift, hold and shake, where the hand holds the
+    #   object; None: the robot's own (robot.yaml ``contact_timestep``: the Metamorphic's 1/480 s, where at 1/240 s
+    #   the solver let its light finger links leave their joint limits under the grip), else ``timestep``
     gravity: float = -9.81  # [m/s^2] along world z
     solver_iterations: int = 150  # PyBullet constraint solver iterations per step (default 50; more: stiffer grasps)
     object_mass: float = 0.35  # [kg] (a full soda can)
@@ -684,6 +683,9 @@ def verify_grasp(model: RobotModel, q_plan, dt_plan: float, object_mesh: trimesh
     if p.close_force_scale is None:  # the hand's own grip torque; the result's params record the one used
         own = model.grip_torque_scale
         p = dataclasses.replace(p, close_force_scale=DEFAULT_CLOSE_FORCE_SCALE if own is None else own)
+    if p.contact_timestep is None:  # the hand's own contact step, else the step throughout (recorded, as above)
+        own = model.contact_timestep
+        p = dataclasses.replace(p, contact_timestep=p.timestep if own is None else own)
     q_plan, dt_plan = _check_plan(model, q_plan, dt_plan)
     mesh = _check_mesh(object_mesh)
     world_from_object = check_rigid(world_from_object, "world_from_object")

@@ -274,6 +274,8 @@ proxy_surface:                  # CCW about the normal pointing into the hand (p
 grasp_center:                   # where a grasped object sits: 5 cm in front of the palm face (palm faces -y)
   link: mh_palm_link
   offset: [0.0, -0.06, 0.07]
+contact_timestep: 0.0020833333333333333  # [s] 1/480 s: the verification's step once the hand holds the object
+                                #   (README, PyBullet notes: at 1/240 s the light finger links left their limits)
 finger_map:                     # identity: five anthropomorphic fingers
   thumb: [thumb]
   index: [index]
