@@ -381,11 +381,15 @@ def test_compiled_link_poses_equal_the_numpy_composition(name):
     assert np.allclose(kin.link_poses(q), kin._link_poses_numpy(q), atol=1e-12)
 
 
-@pytest.mark.parametrize("value", [0.0, -0.2, 1.5, "half", True])
-def test_a_grip_torque_scale_outside_0_1_is_refused(value):
-    folder = robots.robots_dir() / "shadow_hand"
-    config = {**yaml.safe_load((folder / "robot.yaml").read_text()), "grip_torque_scale": value}
-    with pytest.raises(ConfigError, match="grip_torque_scale must be a number in"):
+@pytest.mark.parametrize(("hand", "key", "value", "match"), [
+    *[("shadow_hand", "grip_torque_scale", v, "grip_torque_scale must be a number in")
+      for v in (0.0, -0.2, 1.5, "half", True)],
+    *[("kcl_metamorphic", "contact_timestep", v, "contact_timestep must be a step in")
+      for v in (0.0, -1e-3, 1e-4, 0.02, "fine", True)]])
+def test_a_hand_setting_outside_its_range_is_refused(hand, key, value, match):
+    folder = robots.robots_dir() / hand
+    config = {**yaml.safe_load((folder / "robot.yaml").read_text()), key: value}
+    with pytest.raises(ConfigError, match=match):
         load_model(folder, config=config)
 
 
@@ -395,14 +399,6 @@ def test_an_arm_with_a_hand_grips_with_the_hands_torque(arm_hand, hand):
     # robot.yaml's grip belongs to the hand (the arm names none): the composition takes it from there
     assert robots.load("kuka_lwr4").grip_torque_scale is None
     assert robots.load(arm_hand).grip_torque_scale == robots.load(hand).grip_torque_scale
-
-
-@pytest.mark.parametrize("value", [0.0, -1e-3, 1e-4, 0.02, "fine", True])
-def test_a_contact_timestep_outside_its_range_is_refused(value):
-    folder = robots.robots_dir() / "kcl_metamorphic"
-    config = {**yaml.safe_load((folder / "robot.yaml").read_text()), "contact_timestep": value}
-    with pytest.raises(ConfigError, match="contact_timestep must be a step in"):
-        load_model(folder, config=config)
 
 
 @pytest.mark.parametrize("arm_hand, hand", [("lwr4_sdh", "schunk_sdh"), ("lwr4_shadow", "shadow_hand"),

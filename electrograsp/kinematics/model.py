@@ -271,14 +271,17 @@ def load_model(folder: str | Path, *, config: dict | None = None, scale: float =
 
 #: The finest contact step a robot.yaml may ask for [s] (1/2000 s: a 4x finer step than any bundled hand needs).
 MIN_CONTACT_TIMESTEP = 5e-4
+#: The coarsest [s] (1/100 s: beyond it PyBullet's contacts, at 1/240 s by default, only get worse).
+MAX_CONTACT_TIMESTEP = 0.01
 
 
 def _contact_timestep(name: str, value) -> float | None:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not MIN_CONTACT_TIMESTEP <= value <= 0.01:
-        raise ConfigError(f"{name}: contact_timestep must be a step in [{MIN_CONTACT_TIMESTEP}, 0.01] s, "
-                          f"got {value!r}")
+    if (isinstance(value, bool) or not isinstance(value, int | float)
+            or not MIN_CONTACT_TIMESTEP <= value <= MAX_CONTACT_TIMESTEP):
+        raise ConfigError(f"{name}: contact_timestep must be a step in [{MIN_CONTACT_TIMESTEP}, "
+                          f"{MAX_CONTACT_TIMESTEP}] s, got {value!r}")
     return float(value)
 
 

@@ -827,10 +827,9 @@ def _run(sim: _Sim, q_plan: np.ndarray, dt_plan: float, base_pose: np.ndarray, h
             closing_time=0.0, closing_stalled=False, closed_links=(), grip="", lift_ik_error=nan,
             object_collision=sim.object_collision, steps=sim.steps, sim_time=sim.time, wall_time=0.0)
 
-    # 4. close (from here on the hand holds the object: the contact step)
-    if p.contact_timestep is not None:
-        sim.set_timestep(p.contact_timestep)
-        dt = sim.dt
+    # 4. close (from here on the hand holds the object: the contact step, resolved by verify_grasp)
+    sim.set_timestep(p.contact_timestep)
+    dt = sim.dt
     closing = np.flatnonzero(direction != 0)
     close_target = qf.copy()
     close_target[closing] = np.clip(qf[closing] + p.close_offset * direction[closing], model.lower[closing],
